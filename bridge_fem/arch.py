@@ -54,6 +54,7 @@ from bridge_fem.sections import (BeamSection, Material, ShellSection, TrussSecti
                                  box_section, i_section)
 
 DEFAULT_PARAMETER_FILE = "arch_default.toml"
+RIB_WEB_PATTERNS = ("N", "X")
 
 
 @dataclass(frozen=True)
@@ -111,12 +112,23 @@ class ArchParameters:
         ``rib`` is the lower chord (or the solid rib), ``rib_upper`` the upper chord.
     suspender_area : float
         Hanger cross-section area [m²].
-    rib_web_area : float
-        Area of each vertical and diagonal of the truss rib (pin-ended bars) [m²].
+    rib_vertical_area, rib_diagonal_area : float
+        Area of each vertical and of each diagonal of the truss rib (pin-ended bars) [m²].
+    rib_web_pattern : {'N', 'X'}
+        Truss-rib web: a vertical at every hanger station and one diagonal per panel
+        rising towards the crown ('N', Pratt-like and symmetric about midspan), or both
+        diagonals in every panel ('X', crossing bars not connected at the crossing).
     track_mass_per_track : float
         Non-structural mass of one track per metre [kg/m].
     parapet_mass_per_edge : float
         Non-structural mass at each deck edge per metre [kg/m].
+    stiffness_factor, mass_factor : float
+        Equivalent-model factors [-]: every Young's modulus (and so every shear modulus)
+        is multiplied by ``stiffness_factor``, every density and non-structural mass by
+        ``mass_factor``. 1.0 / 1.0 is the physical bridge described by the other values;
+        the packaged default uses the factors fitted to the paper's published modes and
+        deflection (see ``bridge_fem/data/arch_default.toml``). Uniform factors keep
+        the mode shapes, the frequency ratios and the shape of every static deflection.
     """
 
     span: float
@@ -140,20 +152,28 @@ class ArchParameters:
     strut: PlateSection
     bracing: PlateSection
     suspender_area: float
-    rib_web_area: float
+    rib_vertical_area: float
+    rib_diagonal_area: float
+    rib_web_pattern: str
     track_mass_per_track: float
     parapet_mass_per_edge: float
+    stiffness_factor: float = 1.0
+    mass_factor: float = 1.0
 
     def __post_init__(self) -> None:
         for key in ("span", "width", "rise", "suspender_spacing", "element_size",
                     "deck_thickness", "bracing_clearance", "rail_half_spacing",
-                    "suspender_area", "rib_web_area"):
+                    "suspender_area", "rib_vertical_area", "rib_diagonal_area",
+                    "stiffness_factor", "mass_factor"):
             if not getattr(self, key) > 0:
                 raise FEModelError(f"ArchParameters.{key} must be > 0, got {getattr(self, key)!r}")
         for key in ("track_mass_per_track", "parapet_mass_per_edge", "rib_depth",
                     "rib_depth_springing"):
             if not getattr(self, key) >= 0:
                 raise FEModelError(f"ArchParameters.{key} must be >= 0")
+        if self.rib_web_pattern not in RIB_WEB_PATTERNS:
+            raise FEModelError(f"ArchParameters.rib_web_pattern must be one of "
+                               f"{RIB_WEB_PATTERNS}, got {self.rib_web_pattern!r}")
         panels = self.span / self.suspender_spacing
         if abs(panels - round(panels)) > 1e-9 or round(panels) < 2:
             raise FEModelError(f"ArchParameters: span / suspender_spacing = {panels:g} must be "
@@ -171,6 +191,15 @@ class ArchParameters:
         crown = 4.0 * xi * (1.0 - xi)
         return self.rib_depth * crown + self.rib_depth_springing * (1.0 - crown)
 
+    def physical(self) -> "ArchParameters":
+        """The same bridge with the equivalent-model factors set to 1 (physical members)."""
+        return replace(self, stiffness_factor=1.0, mass_factor=1.0)
+
+    def model_material(self, material: Material) -> Material:
+        """``material`` with the equivalent-model factors applied (what the FE model uses)."""
+        return replace(material, E=material.E * self.stiffness_factor,
+                       density=material.density * self.mass_factor)
+
     def girder_offset(self, member: PlateSection) -> float:
         """Depth of a member's centroid below the deck mid-surface [m]."""
         return 0.5 * self.deck_thickness + 0.5 * member.height
@@ -185,6 +214,7 @@ _SCHEMA = {
     "materials": {"steel", "concrete"},
     "sections": set(_SECTION_SHAPES) | {"suspender", "rib_web"},
     "non_structural": {"track_per_track", "parapets_per_edge"},
+    "equivalent_model": {"stiffness_factor", "mass_factor"},
 }
 
 
@@ -242,6 +272,7 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
     mats = _table(data, "materials", _SCHEMA["materials"], where)
     secs = _table(data, "sections", _SCHEMA["sections"], where)
     mass = _table(data, "non_structural", _SCHEMA["non_structural"], where)
+    equivalent = _table(data, "equivalent_model", _SCHEMA["equivalent_model"], where)
 
     materials = {}
     for name in ("steel", "concrete"):
@@ -262,7 +293,11 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
             raise FEModelError(f"{where}: [sections.{name}] {exc}") from None
         plates[name] = plate
     susp = _table(secs, "suspender", {"area"}, f"{where}: [sections]")
-    web = _table(secs, "rib_web", {"area"}, f"{where}: [sections]")
+    web = _table(secs, "rib_web", {"pattern", "vertical_area", "diagonal_area"},
+                 f"{where}: [sections]")
+    if not isinstance(web["pattern"], str):
+        raise FEModelError(f"{where}: [sections.rib_web] pattern must be a string, "
+                           f"one of {RIB_WEB_PATTERNS}")
     centre_lines = track["centre_lines"]
     if not isinstance(centre_lines, list) or not all(
             isinstance(c, (int, float)) and not isinstance(c, bool) for c in centre_lines):
@@ -274,9 +309,13 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
             rail_half_spacing=_number(track, "rail_half_spacing", f"{where}: [track]"),
             steel=materials["steel"], concrete=materials["concrete"], **plates,
             suspender_area=_number(susp, "area", f"{where}: [sections.suspender]"),
-            rib_web_area=_number(web, "area", f"{where}: [sections.rib_web]"),
+            rib_vertical_area=_number(web, "vertical_area", f"{where}: [sections.rib_web]"),
+            rib_diagonal_area=_number(web, "diagonal_area", f"{where}: [sections.rib_web]"),
+            rib_web_pattern=web["pattern"],
             track_mass_per_track=_number(mass, "track_per_track", where),
-            parapet_mass_per_edge=_number(mass, "parapets_per_edge", where))
+            parapet_mass_per_edge=_number(mass, "parapets_per_edge", where),
+            **{k: _number(equivalent, k, f"{where}: [equivalent_model]")
+               for k in _SCHEMA["equivalent_model"]})
     except FEModelError as exc:
         raise FEModelError(f"{where}: {exc}") from None
 
@@ -342,6 +381,7 @@ def _tributary(x: np.ndarray) -> np.ndarray:
 def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
     """Build the arch bridge finite-element model (see the module docstring)."""
     p = load_arch_parameters() if params is None else params
+    steel, concrete = p.model_material(p.steel), p.model_material(p.concrete)
     half = 0.5 * p.width
     n_panels = int(round(p.span / p.suspender_spacing))
     stations = np.linspace(0.0, p.span, n_panels + 1)
@@ -376,7 +416,7 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
     up = (0.0, 0.0, 1.0)
     quads = np.stack([deck[:-1, :-1], deck[1:, :-1], deck[1:, 1:], deck[:-1, 1:]],
                      axis=-1).reshape(-1, 4)
-    model.add_shells("deck", quads, ShellSection(p.deck_thickness), p.concrete)
+    model.add_shells("deck", quads, ShellSection(p.deck_thickness), concrete)
 
     def along(line):
         return np.column_stack([line[:-1], line[1:]])
@@ -385,14 +425,14 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
         return (0.0, 0.0, -p.girder_offset(member))
 
     girder_lines = np.concatenate([along(deck[:, j]) for j in j_edge])
-    model.add_beams("girders", girder_lines, p.girder.section("girder"), p.steel, up,
+    model.add_beams("girders", girder_lines, p.girder.section("girder"), steel, up,
                     below(p.girder), below(p.girder))
     rail_cols = [int(np.flatnonzero(np.isclose(y, r))[0]) for pair in rail_y for r in pair]
     model.add_beams("stringers", np.concatenate([along(deck[:, j]) for j in rail_cols]),
-                    p.stringer.section("stringer"), p.steel, up,
+                    p.stringer.section("stringer"), steel, up,
                     below(p.stringer), below(p.stringer))
     model.add_beams("crossbeams", np.concatenate([along(deck[i]) for i in range(0, x.size, sub)]),
-                    p.crossbeam.section("crossbeam"), p.steel, up,
+                    p.crossbeam.section("crossbeam"), steel, up,
                     below(p.crossbeam), below(p.crossbeam))
     rib_conn = np.concatenate([along(rib[side]) for side in range(2)])
     offset_i = np.zeros((rib_conn.shape[0], 3))
@@ -401,14 +441,14 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
     for side in range(2):  # the springings sit on the girder centroid: the girder is the tie
         offset_i[side * n_rib] = below(p.girder)
         offset_j[side * n_rib + n_rib - 1] = below(p.girder)
-    model.add_beams("ribs", rib_conn, p.rib.section("rib"), p.steel, up, offset_i, offset_j)
+    model.add_beams("ribs", rib_conn, p.rib.section("rib"), steel, up, offset_i, offset_j)
 
     station_idx = np.arange(sub, x.size - 1, sub)
     model.add_trusses("suspenders",
                       np.concatenate([np.column_stack([rib[s, station_idx],
                                                        deck[station_idx, j_edge[s]]])
                                       for s in range(2)]),
-                      TrussSection(p.suspender_area), p.steel)
+                      TrussSection(p.suspender_area), steel)
     rib_height = 4.0 * p.rise * x * (p.span - x) / p.span ** 2
     braced = station_idx[rib_height[station_idx] >= p.bracing_clearance]
     top = rib
@@ -418,24 +458,29 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
         for side in range(2):
             top[side, ends] = new_nodes[side]
         chord = np.concatenate([along(top[side, ends]) for side in range(2)])
-        model.add_beams("upper_chords", chord, p.rib_upper.section("rib_upper"), p.steel, up)
+        model.add_beams("upper_chords", chord, p.rib_upper.section("rib_upper"), steel, up)
         # end posts: vertical boxes from the springing (girder centroid) to the chord end
         posts = np.concatenate([np.column_stack([rib[s, [0, -1]], top[s, [0, -1]]])
                                 for s in range(2)])
-        model.add_beams("end_posts", posts, p.rib_upper.section("end_post"), p.steel,
+        model.add_beams("end_posts", posts, p.rib_upper.section("end_post"), steel,
                         (1.0, 0.0, 0.0), offset_i=below(p.girder))
         verticals = np.concatenate([np.column_stack([rib[s, station_idx], top[s, station_idx]])
                                     for s in range(2)])
-        # Warren diagonals: lower node of each station to the upper node of the next
-        # station towards the crown (a symmetric pattern about midspan)
+        model.add_trusses("rib_verticals", verticals, TrussSection(p.rib_vertical_area),
+                          steel)
+        # diagonals in the panels between hanger stations (the end panels are closed by
+        # the end posts): 'N' runs from the lower node of each station to the upper node
+        # of the next station towards the crown (symmetric about midspan); 'X' adds the
+        # opposite diagonal in every panel
         a, b = station_idx[:-1], station_idx[1:]
         left = b <= x.size // 2
-        diag_lo = np.where(left, a, b)
-        diag_hi = np.where(left, b, a)
-        diagonals = np.concatenate([np.column_stack([rib[s, diag_lo], top[s, diag_hi]])
-                                    for s in range(2)])
-        model.add_trusses("rib_web", np.concatenate([verticals, diagonals]),
-                          TrussSection(p.rib_web_area), p.steel)
+        pairs = [(np.where(left, a, b), np.where(left, b, a))]
+        if p.rib_web_pattern == "X":
+            pairs.append((np.where(left, b, a), np.where(left, a, b)))
+        diagonals = np.concatenate([np.column_stack([rib[s, lo], top[s, hi]])
+                                    for lo, hi in pairs for s in range(2)])
+        model.add_trusses("rib_diagonals", diagonals, TrussSection(p.rib_diagonal_area),
+                          steel)
     # struts at every other braced station, in the plane of the upper chords (of the solid
     # ribs when rib_depth = 0), centred on midspan; X bracing between consecutive struts
     centre = station_idx[np.argmin(np.abs(x[station_idx] - 0.5 * p.span))]
@@ -444,20 +489,20 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
         struts = [np.column_stack([top[0, braced], top[1, braced]])]
         if p.rib_depth > 0:  # the lower chords need their own lateral support
             struts.append(np.column_stack([rib[0, braced], rib[1, braced]]))
-        model.add_beams("struts", np.concatenate(struts), p.strut.section("strut"), p.steel, up)
+        model.add_beams("struts", np.concatenate(struts), p.strut.section("strut"), steel, up)
     if braced.size > 1:
         a, b = braced[:-1], braced[1:]
         diagonals = np.concatenate([np.column_stack([top[0, a], top[1, b]]),
                                     np.column_stack([top[1, a], top[0, b]])])
-        model.add_beams("bracing", diagonals, p.bracing.section("bracing"), p.steel, up)
+        model.add_beams("bracing", diagonals, p.bracing.section("bracing"), steel, up)
 
     length = _tributary(x)
     for pair in rail_y:
         for r in pair:
             model.add_point_masses(deck[:, int(np.flatnonzero(np.isclose(y, r))[0])],
-                                   0.5 * p.track_mass_per_track * length)
+                                   0.5 * p.mass_factor * p.track_mass_per_track * length)
     for j in j_edge:
-        model.add_point_masses(deck[:, j], p.parapet_mass_per_edge * length)
+        model.add_point_masses(deck[:, j], p.mass_factor * p.parapet_mass_per_edge * length)
 
     model.fix(deck[0, 0], ("ux", "uy", "uz"))
     model.fix(deck[0, -1], ("ux", "uz"))

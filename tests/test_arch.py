@@ -17,7 +17,7 @@ from vbi_exudyn.vehicle import GRAVITY
 
 PAPER_VERTICAL_HZ = (2.04, 3.00, 4.03)
 MEMBER_GROUPS = ("deck", "girders", "stringers", "crossbeams", "ribs", "upper_chords",
-                 "end_posts", "rib_web", "suspenders", "struts", "bracing")
+                 "end_posts", "rib_verticals", "rib_diagonals", "suspenders", "struts", "bracing")
 
 
 @pytest.fixture(scope="module")
@@ -41,8 +41,26 @@ def test_every_member_type_present_and_model_size(bridge):
     # eccentric members hang below the deck through end offsets
     for name in ("girders", "stringers", "crossbeams"):
         assert np.all(groups[name].offset_i[:, 2] < -0.5), name
-    # 28 hanger stations less the two springings, on two ribs
-    assert groups["suspenders"].n_elements == 2 * 27
+    # one hanger per interior station (span / spacing - 1), on two ribs
+    stations = round(bridge.params.span / bridge.params.suspender_spacing) - 1
+    assert groups["suspenders"].n_elements == 2 * stations
+    assert groups["rib_verticals"].n_elements == 2 * stations
+    # 'N' web: one diagonal in every panel between interior stations
+    assert groups["rib_diagonals"].n_elements == 2 * (stations - 1)
+
+
+def test_x_web_pattern_doubles_the_diagonals():
+    from dataclasses import replace
+    params = replace(load_arch_parameters(), rib_web_pattern="X")
+    groups = {g.name: g for g in build_arch_bridge(params).model.groups}
+    stations = round(params.span / params.suspender_spacing) - 1
+    assert groups["rib_diagonals"].n_elements == 4 * (stations - 1)
+    # the two diagonals of a panel cross: the second runs between the other two corners
+    # (its lower end at the station where the first one's upper end is)
+    x = build_arch_bridge(params).model.nodes[groups["rib_diagonals"].connectivity][..., 0]
+    n = 2 * (stations - 1)
+    np.testing.assert_allclose(x[n:], x[:n, ::-1], atol=1e-9)
+    assert np.all(np.abs(x[:n, 1] - x[:n, 0]) == pytest.approx(params.suspender_spacing))
 
 
 def test_deck_lines_pass_under_every_rail(bridge):
@@ -53,15 +71,47 @@ def test_deck_lines_pass_under_every_rail(bridge):
     assert np.max(np.diff(bridge.y)) <= bridge.params.element_size + 1e-9
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "calibration gap, issue 3: with plausible member sizes, realistic bearings and vertical "
-    "hangers the model gives 1.47 / 2.05 / 2.97 Hz for the first three vertical modes "
-    "(scenarios/validation/calibrate_arch.py); the paper's 2.04 / 3.00 / 4.03 Hz are not "
-    "reached within 3 %"))
 @pytest.mark.parametrize("k", [0, 1, 2])
 def test_first_three_vertical_modes_match_the_paper(modal, k):
+    """Paper section 3: 2.04 / 3.00 / 4.03 Hz; the issue allows 3 %."""
     vertical = modal.frequencies_hz[modal.modes_of_class("vertical")]
     assert vertical[k] == pytest.approx(PAPER_VERTICAL_HZ[k], rel=0.03)
+
+
+@pytest.mark.parametrize("stiffness_factor, mass_factor", [(1.0, 1.0), (2.0, 1.0),
+                                                           (1.0, 0.5), (1.5, 1.3)])
+def test_equivalent_model_factors_scale_frequencies_exactly(modal, stiffness_factor,
+                                                             mass_factor):
+    """K -> s K and M -> m M give omega -> sqrt(s / m) omega with unchanged mode shapes."""
+    from dataclasses import replace
+    params = replace(load_arch_parameters(), stiffness_factor=stiffness_factor,
+                     mass_factor=mass_factor)
+    reference = load_arch_parameters()
+    scaled = arch_modal_analysis(build_arch_bridge(params), n_modes=6)
+    ratio = np.sqrt(stiffness_factor / mass_factor
+                    / (reference.stiffness_factor / reference.mass_factor))
+    np.testing.assert_allclose(scaled.frequencies_hz, ratio * modal.frequencies_hz[:6],
+                               rtol=1e-8)
+    assert scaled.mode_class == modal.mode_class[:6]
+
+
+def test_factors_reach_every_material_and_the_non_structural_mass():
+    """The model's moduli carry stiffness_factor; densities and point masses mass_factor
+    (total mass scales exactly); physical() is the same bridge with both factors 1."""
+    from dataclasses import replace
+    params = load_arch_parameters()
+    physical = params.physical()
+    assert (physical.stiffness_factor, physical.mass_factor) == (1.0, 1.0)
+    assert replace(physical, stiffness_factor=params.stiffness_factor) == params
+    default_groups = {g.name: g for g in build_arch_bridge(params).model.groups}
+    physical_model = build_arch_bridge(physical).model
+    for group in physical_model.groups:
+        raw = params.concrete if group.name == "deck" else params.steel
+        assert group.material.E == raw.E, group.name
+        assert default_groups[group.name].material.E == pytest.approx(
+            params.stiffness_factor * raw.E, rel=1e-15), group.name
+    light = build_arch_bridge(replace(physical, mass_factor=0.5)).model
+    assert light.total_mass() == pytest.approx(0.5 * physical_model.total_mass(), rel=1e-12)
 
 
 def _train_load(bridge, model, x_front, n_vehicles):
@@ -114,9 +164,13 @@ def test_single_track_option_on_centre_line():
 
 @pytest.mark.parametrize("mutate, message", [
     (lambda t: t.replace("span = 140.0", "span = -140.0"), "span must be > 0"),
-    (lambda t: t.replace("rise = 28.0", "rise = 28.0\nheight = 3.0"), "unknown key 'height'"),
+    (lambda t: t.replace("rise = 30.0", "rise = 30.0\nheight = 3.0"), "unknown key 'height'"),
     (lambda t: t.replace("width = 16.0 ", "#"), "missing key 'width'"),
-    (lambda t: t.replace("suspender_spacing = 5.0", "suspender_spacing = 6.0"), "integer"),
+    (lambda t: t.replace("suspender_spacing = 10.0", "suspender_spacing = 6.0"), "integer"),
+    (lambda t: t.replace("stiffness_factor = 2.17", "stiffness_factor = 0.0"),
+     "stiffness_factor must be > 0"),
+    (lambda t: t.replace("mass_factor = 1.0", ""), "missing key 'mass_factor'"),
+    (lambda t: t.replace('pattern = "N"', 'pattern = "K"'), "rib_web_pattern must be one of"),
     (lambda t: t.replace("centre_lines = [-2.5, 2.5]", "centre_lines = [-7.5]"),
      "outside the deck"),
 ])

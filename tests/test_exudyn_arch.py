@@ -18,6 +18,10 @@ from vbi_exudyn.problem import arch_problem
 from vbi_exudyn.train import paper_train
 
 CUTOFF_HZ = 25.0
+#: the quasi-static checks need more modes than the dynamic default: the static midspan
+#: deflection under one vehicle converges slowly (local deck bending between the 10 m
+#: crossbeams; mode_convergence.py: +2.4 % at 25 Hz, +0.9 % at 30 Hz, -0.25 % at 40 Hz)
+CRAWL_CUTOFF_HZ = 40.0
 SPEED = 300.0 / 3.6
 RAMP = 50.0
 TRANSITION = 3.0
@@ -60,9 +64,16 @@ def nrms(a, b):
 
 # ------------------------------------------------------------------ quasi-static
 @pytest.fixture(scope="module")
-def arch_crawl(arch, arch_modes):
-    problem = arch_problem(arch, arch_modes, paper_train(1), speed=2.0, dt=0.02, run_in=1.0,
-                           rail_transition_length=TRANSITION)
+def arch_modes_fine(arch):
+    return cached_modal_analysis(arch.model, n_modes=None, f_max_hz=CRAWL_CUTOFF_HZ,
+                                 deck_nodes=arch.deck_nodes.ravel(),
+                                 half_width=0.5 * arch.params.width)
+
+
+@pytest.fixture(scope="module")
+def arch_crawl(arch, arch_modes_fine):
+    problem = arch_problem(arch, arch_modes_fine, paper_train(1), speed=2.0, dt=0.02,
+                           run_in=1.0, rail_transition_length=TRANSITION)
     return problem, solve_exudyn(problem)
 
 
@@ -80,8 +91,9 @@ def _crawl_step_loads(arch, problem, r, x_centre):
 
 def test_arch_crawling_midspan_deflection_equals_static_solution(arch, arch_crawl):
     """At 2 m/s, vehicle centred at midspan: the deck-centre midspan deflection equals the
-    FE static solution (13 206 DOF, bridge_fem.statics) for the wheel loads of that step
-    within 0.5 % (modal truncation at 25 Hz: 0.1 % here, see mode_convergence.py)."""
+    FE static solution (13 038 DOF, bridge_fem.statics) for the wheel loads of that step
+    within 0.5 % (every mode up to 40 Hz; the truncation alone is -0.25 % there, see
+    mode_convergence.py)."""
     problem, r = arch_crawl
     k, loads = _crawl_step_loads(arch, problem, r, 0.5 * arch.params.span)
     static = solve_static(arch.model, loads, check_mechanism=False)[6 * arch.midspan_node + 2]
@@ -91,16 +103,17 @@ def test_arch_crawling_midspan_deflection_equals_static_solution(arch, arch_craw
 
 
 @pytest.mark.parametrize("x_centre", [30.0, 50.0, 70.0, 100.0])
-def test_arch_crawling_deflection_equals_modal_static_solution(arch, arch_modes, arch_crawl,
-                                                               x_centre):
+def test_arch_crawling_deflection_equals_modal_static_solution(arch, arch_modes_fine,
+                                                               arch_crawl, x_centre):
     """Anywhere along the span the crawling midspan deflection equals the static solution
     in the same modal basis within 0.2 % of the crossing's peak deflection: the engine adds
-    no error of its own (the modal truncation of the static deflection itself, up to ~2 %
-    at 25 Hz away from midspan, belongs to the basis; mode_convergence.py reports it)."""
+    no error of its own (the modal truncation of the static deflection itself belongs to
+    the basis; mode_convergence.py reports it)."""
     problem, r = arch_crawl
     k, loads = _crawl_step_loads(arch, problem, r, x_centre)
-    row = arch_modes.phi[6 * arch.midspan_node + 2]
-    modal_static = row @ ((arch_modes.phi.T @ loads) / arch_modes.omega ** 2)
+    modes = arch_modes_fine
+    row = modes.phi[6 * arch.midspan_node + 2]
+    modal_static = row @ ((modes.phi.T @ loads) / modes.omega ** 2)
     d = r.bridge_point("midspan_centre_uz")[0]
     assert abs(d[k] - modal_static) <= 2e-3 * np.abs(d).max(), (d[k], modal_static)
 

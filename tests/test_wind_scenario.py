@@ -12,15 +12,16 @@ from vbi_exudyn.wind import bridge_modal_force_function, deck_wind_load
 
 def test_static_lateral_deflection_under_steady_drag_matches_fe():
     """Modal static response q = Φᵀ F / ω² of the steady deck drag at U = 30 m/s equals
-    bridge_fem's static solution at midspan within 0.5 % with the default modes (every
-    mode up to 25 Hz: -0.47 %; 40 Hz: -0.41 %; the local deck modes converge slowly)."""
+    bridge_fem's static solution at midspan within 0.5 % with enough modes: every mode up
+    to 60 Hz (-0.10 %). The lateral deck modes converge slowly and not monotonically:
+    25 / 30 / 40 / 50 Hz give -0.82 / +0.04 / -0.73 / -0.47 %."""
     bridge = build_arch_bridge()
     model = bridge.model
     nodes = bridge.deck_line(0.0)
     load = deck_wind_load(model, nodes, mean_speed=30.0, buffeting=False)
     F = load.vector()
     u_fe = solve_static(model, F)
-    modal = arch_modal_analysis(bridge, n_modes=None, f_max_hz=25.0)
+    modal = arch_modal_analysis(bridge, n_modes=None, f_max_hz=60.0)
     q = bridge_modal_force_function(modal, load)(0.0) / modal.omega ** 2
     row = model.dof(bridge.midspan_node, "uy")
     # resultant: drag per metre ½ ρ U² H C_D (H = 2.45 m, C_D = 1.18) over the 140 m deck

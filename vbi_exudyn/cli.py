@@ -119,8 +119,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     modal = sub.add_parser("modal", help="print the modal table of a bridge")
-    modal.add_argument("--bridge", default="arch", choices=["arch", "simple", "continuous"],
-                       help="the paper's arch (default) or a benchmark beam bridge")
+    modal.add_argument("--bridge", default="arch",
+                       choices=["arch", "arch-realistic", "simple", "continuous"],
+                       help="the paper's arch (default; equivalent model fitted to the "
+                            "paper's modes), the same arch with physical stiffness and "
+                            "mass, or a benchmark beam bridge")
     modal.add_argument("--modes", type=int, default=20, help="number of modes (default 20)")
     modal.add_argument("--vtk", default=None, metavar="FILE",
                        help="write mesh (FILE.vtu) and mode shapes (FILE_modes.pvd series)")

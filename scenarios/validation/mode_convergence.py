@@ -16,25 +16,27 @@ solution), which needs no time integration.
     python scenarios/validation/mode_convergence.py [--cutoffs 10 15 20 25 30 40]
         [--vehicles 10]
 
-Result (default arch of 2026-12-13, 203 modes up to 39.9 Hz, 2-core machine)::
+Result (default arch after the issue-3 calibration, 245 modes up to 59.8 Hz, 2-core
+machine shared with a test run, so the wall times are high)::
 
-    static: cutoff 10 / 15 / 20 / 25 / 30 / 40 Hz -> 35 / 58 / 86 / 106 / 134 / 203 modes,
-            error +5.9 / +3.3 / +1.1 / +0.1 / −0.4 / −0.6 %
-    cutoff modes defl mm        |P1−P0| kN     a_cb m/s²      a_cb,bogie     a_deck m/s²    s/s
-      10     35  4.621 (−3.6%)  16.03 (−1.1%)  0.186 (−0.2%)  0.796 (+0.3%)  0.197 (−27.1%) 2.4
-      15     58  4.787 (−0.1%)  16.01 (−1.3%)  0.187 (+0.4%)  0.795 (+0.3%)  0.254 (−6.2%)  2.7
-      20     86  4.797 (+0.1%)  16.07 (−0.9%)  0.187 (+0.1%)  0.794 (+0.1%)  0.294 (+8.8%)  3.1
-      25    106  4.788 (−0.1%)  16.11 (−0.7%)  0.187 (+0.3%)  0.794 (+0.1%)  0.272 (+0.5%)  4.1
-      30    134  4.797 (+0.1%)  16.17 (−0.3%)  0.186 (−0.0%)  0.795 (+0.2%)  0.280 (+3.5%)  4.7
-      40    203  4.793          16.22          0.186          0.793          0.271          7.4
+    static: cutoff 20 / 25 / 30 / 40 / 50 / 60 Hz -> 67 / 89 / 115 / 152 / 198 / 245 modes,
+            error +3.6 / +2.4 / +0.9 / -0.25 / -0.5 / -0.4 %
+    cutoff modes defl mm        |P1-P0| kN     a_cb m/s²      a_cb,bogie     a_deck m/s²    s/s
+      20     67  2.919 (-0.1%)  16.05 (-1.0%)  0.194 (-0.5%)  0.803 (-0.4%)  0.183 (-10.6%) 2.8
+      25     89  2.922 (-0.0%)  16.05 (-1.0%)  0.197 (+0.6%)  0.806 (+0.0%)  0.206 (+0.6%)  4.1
+      30    115  2.919 (-0.1%)  16.09 (-0.8%)  0.196 (+0.4%)  0.807 (+0.1%)  0.220 (+7.8%)  5.6
+      40    152  2.924 (+0.1%)  16.14 (-0.4%)  0.195 (-0.0%)  0.806 (+0.1%)  0.215 (+5.0%)  5.9
+      50    198  2.921 (-0.0%)  16.19 (-0.2%)  0.195 (+0.0%)  0.806 (+0.0%)  0.205 (+0.5%)  7.9
+      60    245  2.922          16.21          0.195          0.806          0.204          12.5
 
-Recommendation: every mode up to **25 Hz** by default. Deflection, wheel force and car-body
-acceleration are then within 1 % of the 203-mode basis (already at 15–20 Hz), the static
-midspan deflection under a vehicle within 0.1 % of the FE solution, and the deck
-acceleration — the slowest quantity, not monotone in the cutoff (+8.8 % at 20 Hz) — within
-0.5 %. For deck-acceleration checks against EN 1990 A2 use the code's own rule, every mode
-up to max(30 Hz, 1.5 f1, f3). Off midspan the static deflection converges more slowly
-(1–2 % at 25 Hz, local deck deformation under the rails).
+Recommendation: every mode up to **25 Hz** by default. The dynamic peaks — deflection,
+wheel force, car-body and deck acceleration — are then within 1.0 % of the 245-mode
+basis (the deck acceleration is not monotone in the cutoff: +7.8 % at 30 Hz). The
+*static* deflection under a single vehicle converges more slowly (+2.4 % at 25 Hz: local
+bending of the deck and stringers between the 10 m crossbeams, which the moving train
+averages out); quasi-static checks against the FE solution use every mode up to 40 Hz
+(tests/test_exudyn_arch.py). For deck-acceleration checks against EN 1990 A2 use the
+code's own rule, every mode up to max(30 Hz, 1.5 f1, f3).
 """
 from __future__ import annotations
 
