@@ -50,3 +50,24 @@ def test_modal_default_is_the_arch_and_vtk_stem(tmp_path, capsys):
     mesh = meshio.read(tmp_path / "out" / "arch.vtu")
     assert mesh.points.shape[0] > 2000
     assert (tmp_path / "out" / "arch_modes.pvd").exists()
+
+
+def _vertical_hz(out):
+    rows = [line.split() for line in out.splitlines() if line.strip()[:1].isdigit()]
+    return [float(r[1]) for r in rows if len(r) > 3 and r[3] == "vertical"]
+
+
+def test_modal_prints_the_paper_modes_and_the_physical_variant(capsys):
+    """`vbi modal` prints the calibrated first three vertical modes (paper: 2.04 / 3.00 /
+    4.03 Hz, 3 %); `--bridge arch-realistic` (stiffness_factor 1) prints them divided by
+    sqrt(stiffness_factor) of the defaults."""
+    from bridge_fem.arch import load_arch_parameters
+    assert main(["modal", "--modes", "10"]) == 0
+    default = _vertical_hz(capsys.readouterr().out)[:3]
+    np.testing.assert_allclose(default, [2.04, 3.00, 4.03], rtol=0.03)
+    assert main(["modal", "--modes", "10", "--bridge", "arch-realistic"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("bridge: arch-realistic")
+    physical = _vertical_hz(out)[:3]
+    factor = load_arch_parameters().stiffness_factor
+    np.testing.assert_allclose(physical, np.array(default) / np.sqrt(factor), rtol=2e-4)

@@ -109,11 +109,11 @@ Exudyn pitfalls avoided (exudyn 1.13.6; DESIGN.md "Exudyn model")
 Where the time goes (Exudyn timers, ten vehicles, 300 km/h, dt = 1 ms)
 -----------------------------------------------------------------------
 Measured on the 2-core development machine (shared with other jobs: ±20 % run to run)
-with 106 modes (every mode up to 25 Hz): factorisation ≈ 36 %, reaction forces ≈ 21 %,
-ODE2 Jacobians (rigid bodies, springs) ≈ 14 %, constraint Jacobians ≈ 10 %, Python
-pre-step ≈ 12 %, residuals ≈ 6 %; one Newton iteration per step; 3.5–4.1 wall seconds per
-simulated second (3.1 with 86 modes, 4.7 with 134, 7.4 with 203), against ≈ 9 at 100
-modes before the measures below.
+with 106 modes (every mode up to 25 Hz of the arch before its calibration): factorisation
+≈ 36 %, reaction forces ≈ 21 %, ODE2 Jacobians (rigid bodies, springs) ≈ 14 %, constraint
+Jacobians ≈ 10 %, Python pre-step ≈ 12 %, residuals ≈ 6 %; one Newton iteration per step;
+3.5–4.1 wall seconds per simulated second (3.1 with 86 modes, 4.7 with 134, 7.4 with
+203), against ≈ 9 at 100 modes before the measures below.
 Exudyn forms the Jacobian of a ``CoordinateVector`` constraint as the dense product of its
 3 × n scaling matrix with the n × n identity Jacobian of ``MarkerNodeCoordinates``, at
 every residual (reaction forces ``C_qᵀ λ``) and Jacobian evaluation: ~4 n² operations per
