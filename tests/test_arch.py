@@ -164,10 +164,10 @@ def test_single_track_option_on_centre_line():
 
 @pytest.mark.parametrize("mutate, message", [
     (lambda t: t.replace("span = 140.0", "span = -140.0"), "span must be > 0"),
-    (lambda t: t.replace("rise = 30.0", "rise = 30.0\nheight = 3.0"), "unknown key 'height'"),
+    (lambda t: t.replace("rise = 30.4", "rise = 30.4\nheight = 3.0"), "unknown key 'height'"),
     (lambda t: t.replace("width = 16.0 ", "#"), "missing key 'width'"),
     (lambda t: t.replace("suspender_spacing = 10.0", "suspender_spacing = 6.0"), "integer"),
-    (lambda t: t.replace("stiffness_factor = 2.17", "stiffness_factor = 0.0"),
+    (lambda t: t.replace("stiffness_factor = 2.035", "stiffness_factor = 0.0"),
      "stiffness_factor must be > 0"),
     (lambda t: t.replace("mass_factor = 1.0", ""), "missing key 'mass_factor'"),
     (lambda t: t.replace('pattern = "N"', 'pattern = "K"'), "rib_web_pattern must be one of"),

@@ -13,8 +13,8 @@ from vbi_exudyn.wind import bridge_modal_force_function, deck_wind_load
 def test_static_lateral_deflection_under_steady_drag_matches_fe():
     """Modal static response q = Φᵀ F / ω² of the steady deck drag at U = 30 m/s equals
     bridge_fem's static solution at midspan within 0.5 % with enough modes: every mode up
-    to 60 Hz (-0.10 %). The lateral deck modes converge slowly and not monotonically:
-    25 / 30 / 40 / 50 Hz give -0.82 / +0.04 / -0.73 / -0.47 %."""
+    to 60 Hz (-0.12 %). The lateral deck modes converge slowly and not monotonically:
+    25 / 30 / 40 / 50 Hz give -1.55 / +0.01 / -0.65 / -0.58 %."""
     bridge = build_arch_bridge()
     model = bridge.model
     nodes = bridge.deck_line(0.0)
