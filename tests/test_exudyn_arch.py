@@ -20,7 +20,7 @@ from vbi_exudyn.train import paper_train
 CUTOFF_HZ = 25.0
 #: the quasi-static checks need more modes than the dynamic default: the static midspan
 #: deflection under one vehicle converges slowly (local deck bending between the 10 m
-#: crossbeams; mode_convergence.py: +2.4 % at 25 Hz, +0.9 % at 30 Hz, -0.25 % at 40 Hz)
+#: crossbeams; mode_convergence.py: +2.4 % at 25 Hz, +0.5 % at 30 Hz, -0.3 % at 40 Hz)
 CRAWL_CUTOFF_HZ = 40.0
 SPEED = 300.0 / 3.6
 RAMP = 50.0
@@ -92,7 +92,7 @@ def _crawl_step_loads(arch, problem, r, x_centre):
 def test_arch_crawling_midspan_deflection_equals_static_solution(arch, arch_crawl):
     """At 2 m/s, vehicle centred at midspan: the deck-centre midspan deflection equals the
     FE static solution (13 038 DOF, bridge_fem.statics) for the wheel loads of that step
-    within 0.5 % (every mode up to 40 Hz; the truncation alone is -0.25 % there, see
+    within 0.5 % (every mode up to 40 Hz; the truncation alone is -0.3 % there, see
     mode_convergence.py)."""
     problem, r = arch_crawl
     k, loads = _crawl_step_loads(arch, problem, r, 0.5 * arch.params.span)

@@ -12,7 +12,8 @@ Format (all tables optional unless marked; defaults in brackets)::
     track = 0                   # loaded track (index into the arch's track centre lines) [0]
     modes_cutoff_hz = 25.0      # keep every mode up to this frequency         [25.0]
                                 #   (scenarios/validation/mode_convergence.py: at 25 Hz the
-                                #   peaks of the ten-vehicle case are within 1 % of 60 Hz)
+                                #   ten-vehicle peaks are within 1 % of 60 Hz, the deck
+                                #   acceleration within 2.5 %)
     n_modes = 40                # or: keep this many modes (overrides the cutoff if given)
     rail_transition = 3.0       # C2 rail transition at each deck end [m]           [3.0]
                                 #   (the rail spans the deck joint; VBIProblem docstring)

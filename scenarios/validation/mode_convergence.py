@@ -16,27 +16,27 @@ solution), which needs no time integration.
     python scenarios/validation/mode_convergence.py [--cutoffs 10 15 20 25 30 40]
         [--vehicles 10]
 
-Result (default arch after the issue-3 calibration, 245 modes up to 59.8 Hz, 2-core
-machine shared with a test run, so the wall times are high)::
+Result (default arch after the issue-3 calibration, 254 modes up to 59.8 Hz, 2-core
+machine shared with another job)::
 
-    static: cutoff 20 / 25 / 30 / 40 / 50 / 60 Hz -> 67 / 89 / 115 / 152 / 198 / 245 modes,
-            error +3.6 / +2.4 / +0.9 / -0.25 / -0.5 / -0.4 %
+    static: cutoff 20 / 25 / 30 / 40 / 50 / 60 Hz -> 71 / 94 / 117 / 165 / 205 / 254 modes,
+            error +3.8 / +2.4 / +0.5 / -0.3 / -0.5 / -0.4 %
     cutoff modes defl mm        |P1-P0| kN     a_cb m/s²      a_cb,bogie     a_deck m/s²    s/s
-      20     67  2.919 (-0.1%)  16.05 (-1.0%)  0.194 (-0.5%)  0.803 (-0.4%)  0.183 (-10.6%) 2.8
-      25     89  2.922 (-0.0%)  16.05 (-1.0%)  0.197 (+0.6%)  0.806 (+0.0%)  0.206 (+0.6%)  4.1
-      30    115  2.919 (-0.1%)  16.09 (-0.8%)  0.196 (+0.4%)  0.807 (+0.1%)  0.220 (+7.8%)  5.6
-      40    152  2.924 (+0.1%)  16.14 (-0.4%)  0.195 (-0.0%)  0.806 (+0.1%)  0.215 (+5.0%)  5.9
-      50    198  2.921 (-0.0%)  16.19 (-0.2%)  0.195 (+0.0%)  0.806 (+0.0%)  0.205 (+0.5%)  7.9
-      60    245  2.922          16.21          0.195          0.806          0.204          12.5
+      20     71  2.920 (-0.0%)  16.04 (-1.1%)  0.194 (-1.1%)  0.802 (-0.4%)  0.192 (-10.8%) 2.9
+      25     94  2.920 (-0.0%)  16.05 (-1.0%)  0.196 (-0.1%)  0.806 (+0.1%)  0.221 (+2.5%)  3.4
+      30    117  2.919 (-0.1%)  16.09 (-0.8%)  0.196 (+0.1%)  0.806 (+0.1%)  0.231 (+7.3%)  4.2
+      40    165  2.924 (+0.1%)  16.17 (-0.3%)  0.196 (-0.1%)  0.805 (+0.1%)  0.225 (+4.2%)  6.1
+      50    205  2.920 (-0.0%)  16.18 (-0.2%)  0.196 (-0.0%)  0.805 (+0.0%)  0.214 (-0.8%)  8.1
+      60    254  2.921          16.22          0.196          0.805          0.216          11.7
 
-Recommendation: every mode up to **25 Hz** by default. The dynamic peaks — deflection,
-wheel force, car-body and deck acceleration — are then within 1.0 % of the 245-mode
-basis (the deck acceleration is not monotone in the cutoff: +7.8 % at 30 Hz). The
-*static* deflection under a single vehicle converges more slowly (+2.4 % at 25 Hz: local
-bending of the deck and stringers between the 10 m crossbeams, which the moving train
-averages out); quasi-static checks against the FE solution use every mode up to 40 Hz
-(tests/test_exudyn_arch.py). For deck-acceleration checks against EN 1990 A2 use the
-code's own rule, every mode up to max(30 Hz, 1.5 f1, f3).
+Recommendation: every mode up to **25 Hz** by default. Deflection, wheel force and
+car-body accelerations are then within 1.0 % of the 254-mode basis; the deck acceleration,
+the slowest quantity and not monotone in the cutoff (+7.3 % at 30 Hz, +4.2 % at 40 Hz),
+within 2.5 %. The *static* deflection under a single vehicle converges more slowly
+(+2.4 % at 25 Hz: local bending of the deck and stringers between the 10 m crossbeams,
+which the moving train averages out); quasi-static checks against the FE solution use
+every mode up to 40 Hz (tests/test_exudyn_arch.py). For deck-acceleration checks against
+EN 1990 A2 use the code's own rule, every mode up to max(30 Hz, 1.5 f1, f3).
 """
 from __future__ import annotations
 
