@@ -6,6 +6,9 @@ Sub-commands
 ``vbi run``      run a scenario file: results.h5, summary.json and fig3.png in --out DIR.
 ``vbi compare``  run a scenario with both solvers: overlay figure and table of differences.
 ``vbi vehicle``  eigen-analysis of a library vehicle with wheelsets held on rigid rails.
+``vbi sweep``    run a parametric sweep file (:mod:`vbi_exudyn.sweep`): one JSON per case,
+                 sweep.csv, sweep.json and (speed sweeps) fig5.png in --out DIR; exit
+                 status 1 if a case failed.
 
 Bad input (an :class:`~vbi_exudyn.errors.InputError` or
 :class:`~bridge_fem.errors.FEModelError`) prints one line to stderr and exits with
@@ -114,6 +117,36 @@ def _cmd_compare(args: argparse.Namespace) -> None:
     print(f"wrote {out_dir / 'compare.png'} and compare.json")
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from vbi_exudyn.sweep import SweepAborted, load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)
+    out_dir = Path(args.out) if args.out else Path("results") / sweep.name
+    log = (lambda message: None) if args.quiet else (lambda message: print(message, flush=True))
+    try:
+        result = run_sweep(sweep, out_dir, workers=args.workers, force=args.force,
+                           save_results=args.save_results, progress=not args.quiet, log=log)
+    except SweepAborted as exc:
+        print(f"vbi sweep: error: {exc}", file=sys.stderr)
+        return 1
+    if sweep.is_speed_sweep and len(result.failed) < len(result.records):
+        for name, scale, unit in (("midspan_uz_max", 1e3, "mm"),
+                                  ("carbody_az_max_vehicle1", 1.0, "m/s2")):
+            best = result.peak_case(name)
+            if best.peaks[name] > 0:  # moving forces have no car body
+                log(f"largest {name}: {best.peaks[name] * scale:.4g} {unit} at "
+                    f"{best.case.value('run.speed_kmh'):g} km/h")
+    log(f"wrote {out_dir / 'cases'}/ ({len(result.records)} cases), "
+        + ", ".join(path.name for path in result.files))
+    for record in result.failed:
+        print(f"vbi sweep: case {record.case.case_id} failed: {record.reason}", file=sys.stderr)
+    if result.failed:
+        print(f"vbi sweep: {len(result.failed)} of {len(result.records)} cases failed",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="vbi", description="3D vehicle-bridge interaction")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -148,20 +181,34 @@ def build_parser() -> argparse.ArgumentParser:
     vehicle = sub.add_parser("vehicle", help="eigen-analysis of a library vehicle")
     vehicle.add_argument("name", help="vehicle name in the library (e.g. pioneer_m)")
     vehicle.set_defaults(func=_cmd_vehicle)
+
+    sweep = sub.add_parser("sweep", help="run a parametric sweep: one JSON per case, "
+                                         "sweep.csv, sweep.json, fig5.png")
+    sweep.add_argument("sweep", help="sweep TOML file ([sweep] scenario, [sweep.vary])")
+    sweep.add_argument("--out", default=None, metavar="DIR",
+                       help="output folder (default: results/<sweep name>); cases already "
+                            "in it are skipped")
+    sweep.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="process pool size (default: [sweep] workers of the file)")
+    sweep.add_argument("--force", action="store_true", help="recompute every case")
+    sweep.add_argument("--save-results", action="store_true",
+                       help="also write each case's results as cases/<case_id>.h5")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    sweep.set_defaults(func=_cmd_sweep)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        args.func(args)
+        status = args.func(args)
     except (InputError, FEModelError) as exc:
         print(f"vbi {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # output piped into `head`: not an error
         sys.stderr.close()
         return 0
-    return 0
+    return status or 0
 
 
 if __name__ == "__main__":  # pragma: no cover
