@@ -265,6 +265,38 @@ def test_resume_skips_done_cases_force_recomputes_and_deleted_case_reruns(
                            + [f"cases/{c.case_id}.json" for c in sweep.cases])
 
 
+def _die_on_the_second_case(case, *args):
+    """Stands in for run_case in the workers: the process dies on case 1."""
+    import os
+
+    if case.index == 1:
+        os._exit(1)
+    return REAL_RUN_CASE(case, *args)
+
+
+REAL_RUN_CASE = sweep_module.run_case
+
+
+@pytest.mark.skipif(__import__("multiprocessing").get_start_method() != "fork",
+                    reason="the stand-in reaches the workers only through fork")
+def test_a_worker_that_dies_stops_the_sweep_and_a_rerun_resumes(tmp_path, monkeypatch,
+                                                                  capsys):
+    path = write_sweep(tmp_path, HSLM_BEAM, "workers = 2\n[sweep.vary]\n"
+                       '"run.speed_kmh" = [200.0, 250.0, 300.0, 350.0]\n')
+    out = tmp_path / "out"
+    monkeypatch.setattr(sweep_module, "run_case", _die_on_the_second_case)
+    assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "worker process died" in err and "resume" in err
+    saved = sorted(p.name for p in (out / "cases").iterdir())
+    assert "001_speed_kmh=250.json" not in saved and not (out / "sweep.csv").exists()
+    assert all(not name.startswith(".") for name in saved)
+    monkeypatch.setattr(sweep_module, "run_case", REAL_RUN_CASE)
+    assert main(["sweep", str(path), "--out", str(out)]) == 0
+    assert f"{len(saved)} skipped" in capsys.readouterr().out
+    assert len(list((out / "cases").glob("*.json"))) == 4
+
+
 def test_a_failed_write_leaves_neither_the_file_nor_a_temporary(tmp_path, monkeypatch):
     target = tmp_path / "case.json"
 

@@ -498,11 +498,12 @@ class ResonanceSpeeds:
 
     Bridge resonance: a train of loads repeating every d metres excites the bridge mode n
     of frequency f_n at v = f_n d / i (i = 1, 2, ...), i.e. ``3.6 f_n d`` km/h for i = 1.
-    Vehicle resonance: the vehicle rides over the deflected bridge of length L, whose
-    shape repeats every L metres of travel; its bounce mode f_v is excited at
-    v = f_v L / i, ``3.6 f_v L / i`` km/h. The paper's 227 km/h "second critical speed"
-    of the vehicle is this with i = 2, f_v = 0.90 Hz, L = 140 m (an inference: the paper
-    cites the formula, ../shared/reference/data-sources.md).
+    Vehicle resonance: the deflected bridge is a track wave of about the bridge length L
+    for the vehicle, met at the frequency v / L; the car-body bounce f_v is excited at
+    v = f_v L / i, ``3.6 f_v L / i`` km/h. The paper gives 227 km/h as the "second
+    critical speed" of its vehicle (0.90 Hz) without the formula (it cites Zeng, Yang et
+    al. 2015); 3.6 x 0.90 x 140 / 2 = 227 is this formula with i = 2, an inference
+    (../shared/reference/data-sources.md, "Resonance formulas").
 
     Attributes
     ----------
@@ -725,6 +726,34 @@ def _predict(sweep: Sweep) -> tuple[ResonanceSpeeds | None, str]:
     return prediction, prediction.describe()
 
 
+def _run_cases(pending: list, args: tuple, workers: int, progress: bool, name: str):
+    """Yield ``(case, record)`` as the cases finish: in this process for one worker,
+    else in a process pool; a tqdm bar of the cases on stderr with ``progress``."""
+    from tqdm import tqdm
+
+    if workers == 1 or len(pending) <= 1:
+        with tqdm(total=len(pending), desc=name, unit="case", file=sys.stderr,
+                  disable=not progress) as bar:
+            for case in pending:
+                yield case, run_case(case, *args)
+                bar.update(1)
+        return
+    with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
+        try:
+            # submitting starts the worker processes: before the bar's monitor thread
+            futures = {pool.submit(run_case, case, *args): case for case in pending}
+            with tqdm(total=len(pending), desc=name, unit="case", file=sys.stderr,
+                      disable=not progress) as bar:
+                for future in as_completed(futures):
+                    yield futures[future], future.result()
+                    bar.update(1)
+        except BrokenProcessPool as exc:
+            raise SweepAborted(f"a worker process died ({exc}); the finished cases are "
+                               f"in {args[1]}: run again to resume") from None
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
 def run_sweep(sweep: Sweep, out_dir, workers: int | None = None, force: bool = False,
               save_results: bool = False, progress: bool = False,
               log: Callable[[str], None] | None = None) -> SweepResult:
@@ -771,31 +800,9 @@ def run_sweep(sweep: Sweep, out_dir, workers: int | None = None, force: bool = F
     cases_dir.mkdir(parents=True, exist_ok=True)
     records = {i: CaseRecord.from_json(sweep.cases[i], data, computed=False)
                for i, data in done.items()}
-    from tqdm import tqdm
-
-    bar = tqdm(total=len(pending), desc=sweep.name, unit="case", file=sys.stderr,
-               disable=not progress)
     args = (str(sweep.base_path), str(cases_dir), save_results)
-    try:
-        if workers == 1 or len(pending) <= 1:
-            for case in pending:
-                records[case.index] = CaseRecord.from_json(case, run_case(case, *args), True)
-                bar.update(1)
-        else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-                futures = {pool.submit(run_case, case, *args): case for case in pending}
-                try:
-                    for future in as_completed(futures):
-                        case = futures[future]
-                        records[case.index] = CaseRecord.from_json(case, future.result(), True)
-                        bar.update(1)
-                except BrokenProcessPool as exc:
-                    raise SweepAborted(f"a worker process died ({exc}); the finished cases "
-                                       f"are in {cases_dir}: run again to resume") from None
-                finally:
-                    pool.shutdown(wait=True, cancel_futures=True)
-    finally:
-        bar.close()
+    for case, data in _run_cases(pending, args, workers, progress, sweep.name):
+        records[case.index] = CaseRecord.from_json(case, data, computed=True)
     ordered = tuple(records[c.index] for c in sweep.cases)
     files = write_summary(sweep, ordered, prediction, out_dir)
     return SweepResult(sweep=sweep, out_dir=out_dir, records=ordered, resonance=prediction,
