@@ -16,8 +16,9 @@ from vbi_exudyn import sweep as sweep_module
 from vbi_exudyn.cli import main
 from vbi_exudyn.safety import contact_events, safety_summary
 from vbi_exudyn.scenario import build_problem, parse_scenario, solve
-from vbi_exudyn.sweep import (PEAK_UNITS, load_sweep, parse_sweep, regular_spacing,
-                              run_sweep, scenario_toml, write_atomically)
+from vbi_exudyn.resonance import regular_spacing, resonance_speeds
+from vbi_exudyn.sweep import (PEAK_UNITS, load_sweep, parse_sweep, run_sweep, scenario_toml,
+                              write_atomically)
 
 # EN 1991-2 HSLM-A1 (moving axle loads) over the beam; no irregularity, so the shortest
 # ramp the run-in check allows
@@ -119,7 +120,7 @@ def test_resonance_prediction_of_the_paper_train_on_the_beam():
 
     problem = build_problem(parse_scenario(PAPER_BEAM))
     assert regular_spacing(problem.train) == pytest.approx(25.0, abs=1e-12)
-    prediction = sweep_module.resonance_speeds(problem)
+    prediction = resonance_speeds(problem)
     f1 = math.pi / (2.0 * 25.0 ** 2) * math.sqrt(2.87e9 * 2.9 / 2303.0)
     assert prediction.bridge_frequencies_hz[0] == pytest.approx(f1, rel=2e-3)
     assert prediction.bridge_speeds_kmh[0] == pytest.approx(3.6 * f1 * 25.0, rel=2e-3)

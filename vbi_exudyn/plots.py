@@ -1,6 +1,8 @@
 """Report figures of VBI results (matplotlib, Agg backend: no display needed)."""
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -94,3 +96,54 @@ def overlay(results, path, labels=None) -> Path:
         ax.grid(True, lw=0.3)
         ax.legend(loc="upper right", fontsize=8)
     return _save(fig, path)
+
+
+def speed_sweep_figure(sweep, records: tuple, prediction, path: Path) -> Path:
+    """The paper's Fig. 5 for a speed sweep (a :class:`~vbi_exudyn.sweep.Sweep`, its
+    case records and the :class:`~vbi_exudyn.resonance.ResonanceSpeeds` or None): (a) peak midspan vertical displacement [mm],
+    (b) peak car-body vertical acceleration of vehicle 1 [m/s²] against speed [km/h];
+    dashed lines at the predicted bridge resonance speeds, dotted at the vehicle's;
+    failed cases (if they have peaks) as red crosses. Written atomically (PNG)."""
+    from vbi_exudyn.sweep import SPEED_KEY
+
+    speed = np.array([r.case.value(SPEED_KEY) for r in records], dtype=float)
+    ok = np.array([r.status == "ok" for r in records])
+    has = np.array([r.peaks is not None for r in records])
+    panels = (("midspan_uz_max", 1e3, "(a) peak midspan vertical displacement",
+               "max |u_z| [mm]"),
+              ("carbody_az_max_vehicle1", 1.0,
+               "(b) peak car-body vertical acceleration of vehicle 1", "max |a_z| [m/s²]"))
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    lo, hi = speed.min(), speed.max()
+    for ax, (name, scale, title, label) in zip(axes, panels):
+        value = np.array([np.nan if r.peaks is None else r.peaks[name] for r in records]) * scale
+        ax.plot(speed[ok], value[ok], "o-", ms=3, color="tab:blue", label="sweep")
+        if np.any(has & ~ok):
+            ax.plot(speed[has & ~ok], value[has & ~ok], "x", color="tab:red",
+                    label="failed (rigid contact broken)")
+        if prediction is not None:
+            for n, v in enumerate(prediction.bridge_speeds_kmh, 1):
+                if lo <= v <= hi:
+                    ax.axvline(v, color="tab:green", ls="--", lw=1,
+                               label=f"bridge mode {n}: {v:.0f} km/h")
+            for i, v in enumerate(prediction.vehicle_speeds_kmh, 1):
+                if lo <= v <= hi:
+                    ax.axvline(v, color="tab:purple", ls=":", lw=1.5,
+                               label=f"vehicle bounce, i = {i}: {v:.0f} km/h")
+        ax.set_ylabel(label)
+        ax.set_title(title, fontsize=10, loc="left")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=8, loc="upper left")
+    axes[-1].set_xlabel("train speed [km/h]")
+    fig.suptitle(f"{sweep.name}: {sweep.base_path.name}")
+    fig.tight_layout()
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path

@@ -313,16 +313,21 @@ def _with_wind(scenario: Scenario, table: dict, at) -> Scenario:
     return replace(scenario, wind=wind)
 
 
+def read_input_file(path: Path, what: str) -> str:
+    """Text of an input file, or a one-line :class:`InputError` naming it (``what``:
+    "scenario", "sweep", ...)."""
+    try:
+        return path.read_text()
+    except FileNotFoundError:
+        raise InputError(f"{path}: {what} file not found") from None
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
 def load_scenario(path) -> Scenario:
     """Read and validate a scenario file."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError(f"{path}: scenario file not found") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    return parse_scenario(text, path)
+    return parse_scenario(read_input_file(path, "scenario"), path)
 
 
 def _train(scenario: Scenario):

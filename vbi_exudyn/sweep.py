@@ -44,7 +44,7 @@ After all cases: ``sweep.csv`` (one row per case: parameters, peaks, units in th
 ``sweep.json`` (the sweep, the predicted resonance speeds and every case record) and,
 when the only swept key is ``run.speed_kmh``, ``fig5.png`` (the paper's Fig. 5: peak
 midspan displacement and vehicle-1 car-body acceleration against speed, with the
-predicted resonance speeds of :func:`resonance_speeds`).
+predicted resonance speeds of :func:`vbi_exudyn.resonance.resonance_speeds`).
 
 Resume: a case whose JSON exists is skipped (also when it failed: runs are
 deterministic), unless ``force``. An existing JSON written for a different scenario text
@@ -75,6 +75,7 @@ import numpy as np
 from bridge_fem.errors import FEModelError
 from vbi_exudyn.datafile import check_keys, read_toml
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.resonance import ResonanceSpeeds, resonance_speeds
 
 #: The peaks recorded for every case, with their units. ``midspan_*``: the bridge's
 #: midspan output point over the whole run (as summary.json of ``vbi run``); ``uplift``
@@ -381,14 +382,10 @@ def parse_sweep(text: str, path) -> Sweep:
 
 def load_sweep(path) -> Sweep:
     """Read and validate a sweep file (see :func:`parse_sweep`)."""
+    from vbi_exudyn.scenario import read_input_file
+
     path = Path(path)
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
-        raise InputError(f"{path}: sweep file not found") from None
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    return parse_sweep(text, path)
+    return parse_sweep(read_input_file(path, "sweep"), path)
 
 
 # ------------------------------------------------------------------- one case
@@ -489,116 +486,6 @@ def run_case(case: SweepCase, base_path: str, cases_dir: str,
         record["traceback"] = traceback.format_exc()
     write_atomically(folder / f"{case.case_id}.json", json.dumps(record, indent=1))
     return record
-
-
-# ------------------------------------------------------------------- resonance
-@dataclass(frozen=True)
-class ResonanceSpeeds:
-    """Predicted critical speeds of a train on a bridge.
-
-    Bridge resonance: a train of loads repeating every d metres excites the bridge mode n
-    of frequency f_n at v = f_n d / i (i = 1, 2, ...), i.e. ``3.6 f_n d`` km/h for i = 1.
-    Vehicle resonance: the deflected bridge is a track wave of about the bridge length L
-    for the vehicle, met at the frequency v / L; the car-body bounce f_v is excited at
-    v = f_v L / i, ``3.6 f_v L / i`` km/h. The paper gives 227 km/h as the "second
-    critical speed" of its vehicle (0.90 Hz) without the formula (it cites Zeng, Yang et
-    al. 2015); 3.6 x 0.90 x 140 / 2 = 227 is this formula with i = 2, an inference
-    (../shared/reference/data-sources.md, "Resonance formulas").
-
-    Attributes
-    ----------
-    bridge_frequencies_hz : tuple of float
-        The first vertical modes f_n of the bridge [Hz] (modal analysis of the case).
-    spacing_m : float or None
-        Regular load spacing d [m] (vehicle length of the paper's train, coach length D
-        of an HSLM train); None if the train has no regular spacing.
-    bridge_speeds_kmh : tuple of float
-        3.6 f_n d [km/h] (empty without a spacing).
-    vehicle_frequency_hz : float or None
-        Car-body bounce frequency f_v of the first vehicle [Hz] (wheelsets held on rigid
-        rails); None for moving forces.
-    bridge_length_m : float
-        L [m].
-    vehicle_speeds_kmh : tuple of float
-        3.6 f_v L / i for i = 1, 2 [km/h] (empty for moving forces).
-    """
-
-    bridge_frequencies_hz: tuple
-    spacing_m: float | None
-    bridge_speeds_kmh: tuple
-    vehicle_frequency_hz: float | None
-    bridge_length_m: float
-    vehicle_speeds_kmh: tuple
-
-    def describe(self) -> str:
-        """The prediction in two lines of text."""
-        if self.spacing_m is None:
-            bridge = "bridge resonance: no regular load spacing, not predicted"
-        else:
-            bridge = (f"bridge resonance v = 3.6 f_n d, d = {self.spacing_m:g} m: " + ", ".join(
-                f"{f:.3f} Hz -> {v:.1f} km/h" for f, v in
-                zip(self.bridge_frequencies_hz, self.bridge_speeds_kmh)))
-        if self.vehicle_frequency_hz is None:
-            vehicle = "vehicle resonance: moving forces, none"
-        else:
-            vehicle = (f"vehicle resonance v = 3.6 f_v L / i, f_v = "
-                       f"{self.vehicle_frequency_hz:.3f} Hz, L = {self.bridge_length_m:g} m: "
-                       + ", ".join(f"i = {i}: {v:.1f} km/h"
-                                   for i, v in enumerate(self.vehicle_speeds_kmh, 1)))
-        return f"{bridge}\n{vehicle}"
-
-
-def regular_spacing(train) -> float | None:
-    """The distance at which a train's loads repeat [m], or None.
-
-    The coach length D of an HSLM-A train; the front-to-front distance of the vehicles of
-    a :class:`~vbi_exudyn.train.Train` or of the contact points of a sprung-mass train
-    when it is the same for every pair (at least two vehicles).
-    """
-    from vbi_exudyn.problem import SprungMassTrain
-    from vbi_exudyn.train import HSLMTrain, Train
-
-    if isinstance(train, HSLMTrain):
-        return float(train.coach_length)
-    if isinstance(train, Train):
-        steps = np.diff(train.vehicle_front_offsets)
-    elif isinstance(train, SprungMassTrain):
-        steps = np.diff(np.asarray(train.offsets, dtype=float))
-    else:
-        return None
-    if steps.size and np.allclose(steps, steps[0], rtol=1e-9, atol=0.0) and steps[0] > 0:
-        return float(steps[0])
-    return None
-
-
-def _bounce_frequency(train) -> float | None:
-    from vbi_exudyn.problem import SprungMassTrain
-    from vbi_exudyn.train import Train
-    from vbi_exudyn.vehicle_modes import vehicle_modes
-
-    if isinstance(train, Train):
-        return vehicle_modes(train.vehicles[0]).find("car-body bounce").frequency_hz
-    if isinstance(train, SprungMassTrain):
-        v = train.vehicles[0]
-        return math.sqrt(v.stiffness / v.sprung_mass) / (2.0 * math.pi)
-    return None
-
-
-def resonance_speeds(problem, n_modes: int = 3) -> ResonanceSpeeds:
-    """Predicted resonance speeds of a problem's train on its bridge
-    (:class:`ResonanceSpeeds`; the first ``n_modes`` vertical modes of its modal basis)."""
-    vertical = problem.bridge.modes_of_class("vertical")[:n_modes]
-    frequencies = tuple(float(f) for f in problem.bridge.frequencies_hz[vertical])
-    spacing = regular_spacing(problem.train)
-    length = float(problem.track.x_end - problem.track.x_start)
-    bounce = _bounce_frequency(problem.train)
-    return ResonanceSpeeds(
-        bridge_frequencies_hz=frequencies, spacing_m=spacing,
-        bridge_speeds_kmh=() if spacing is None else tuple(3.6 * f * spacing
-                                                           for f in frequencies),
-        vehicle_frequency_hz=bounce, bridge_length_m=length,
-        vehicle_speeds_kmh=() if bounce is None else tuple(3.6 * bounce * length / i
-                                                           for i in (1, 2)))
 
 
 # ------------------------------------------------------------------- the sweep run
@@ -854,59 +741,7 @@ def write_summary(sweep: Sweep, records: tuple, prediction: ResonanceSpeeds | No
     }
     files.append(write_atomically(out_dir / "sweep.json", json.dumps(summary, indent=1)))
     if sweep.is_speed_sweep:
+        from vbi_exudyn.plots import speed_sweep_figure
+
         files.append(speed_sweep_figure(sweep, records, prediction, out_dir / "fig5.png"))
     return tuple(files)
-
-
-def speed_sweep_figure(sweep: Sweep, records: tuple, prediction: ResonanceSpeeds | None,
-                       path: Path) -> Path:
-    """The paper's Fig. 5 for a speed sweep: (a) peak midspan vertical displacement [mm],
-    (b) peak car-body vertical acceleration of vehicle 1 [m/s²] against speed [km/h];
-    dashed lines at the predicted bridge resonance speeds, dotted at the vehicle's;
-    failed cases (if they have peaks) as red crosses. Written atomically (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    speed = np.array([r.case.value(SPEED_KEY) for r in records], dtype=float)
-    ok = np.array([r.status == "ok" for r in records])
-    has = np.array([r.peaks is not None for r in records])
-    panels = (("midspan_uz_max", 1e3, "(a) peak midspan vertical displacement",
-               "max |u_z| [mm]"),
-              ("carbody_az_max_vehicle1", 1.0,
-               "(b) peak car-body vertical acceleration of vehicle 1", "max |a_z| [m/s²]"))
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
-    lo, hi = speed.min(), speed.max()
-    for ax, (name, scale, title, label) in zip(axes, panels):
-        value = np.array([np.nan if r.peaks is None else r.peaks[name] for r in records]) * scale
-        ax.plot(speed[ok], value[ok], "o-", ms=3, color="tab:blue", label="sweep")
-        if np.any(has & ~ok):
-            ax.plot(speed[has & ~ok], value[has & ~ok], "x", color="tab:red",
-                    label="failed (rigid contact broken)")
-        if prediction is not None:
-            for n, v in enumerate(prediction.bridge_speeds_kmh, 1):
-                if lo <= v <= hi:
-                    ax.axvline(v, color="tab:green", ls="--", lw=1,
-                               label=f"bridge mode {n}: {v:.0f} km/h")
-            for i, v in enumerate(prediction.vehicle_speeds_kmh, 1):
-                if lo <= v <= hi:
-                    ax.axvline(v, color="tab:purple", ls=":", lw=1.5,
-                               label=f"vehicle bounce, i = {i}: {v:.0f} km/h")
-        ax.set_ylabel(label)
-        ax.set_title(title, fontsize=10, loc="left")
-        ax.grid(True, lw=0.3)
-        ax.legend(fontsize=8, loc="upper left")
-    axes[-1].set_xlabel("train speed [km/h]")
-    fig.suptitle(f"{sweep.name}: {sweep.base_path.name}")
-    fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
