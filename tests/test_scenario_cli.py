@@ -1,9 +1,10 @@
 """Scenario validation through `vbi run`: exit status 2, one line naming the key, and
 nothing written to the output folder."""
+import numpy as np
 import pytest
 
 from vbi_exudyn.cli import main
-from vbi_exudyn.scenario import load_scenario
+from vbi_exudyn.scenario import build_problem, load_scenario, parse_scenario
 
 GOOD = """
 [bridge]
@@ -51,6 +52,14 @@ def test_good_scenario_parses(tmp_path):
     ("unknown spectrum", GOOD.replace('"german_low"', '"german_mid"'), "[irregularity]"),
     ("bad solver", GOOD.replace("dt = 0.002", 'dt = 0.002\nsolver = "ansys"'),
      "[run] solver"),
+    ("one damping mode", GOOD.replace("n_modes = 5", "n_modes = 5\ndamping_modes = [1]"),
+     "[bridge] damping_modes"),
+    ("equal damping modes", GOOD.replace("n_modes = 5", "n_modes = 5\ndamping_modes = [2, 2]"),
+     "[bridge] damping_modes"),
+    ("damping mode beyond the basis",
+     GOOD.replace("n_modes = 5", "n_modes = 5\ndamping_modes = [1, 9]"), "[bridge] damping_modes"),
+    ("damping ratio 1", GOOD.replace("n_modes = 5", "n_modes = 5\ndamping_ratio = 1.0"),
+     "[bridge] damping_ratio"),
 ])
 def test_bad_scenario_exits_2_with_one_line(tmp_path, capsys, case, text, key):
     path = tmp_path / "bad.toml"
@@ -61,6 +70,19 @@ def test_bad_scenario_exits_2_with_one_line(tmp_path, capsys, case, text, key):
     assert err.count("\n") == 1, err
     assert key in err and str(path) in err, err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("modes, ratio", [((1, 2), 0.05), ((1, 3), 0.02), ((2, 5), 0.1)])
+def test_damping_keys_reach_the_modal_basis(modes, ratio):
+    """[bridge] damping_modes / damping_ratio: the two named modes of the basis get the
+    ratio; every higher mode gets more (Rayleigh zeta grows beyond the upper anchor)."""
+    text = GOOD.replace("n_modes = 5", f"n_modes = 5\ndamping_modes = {list(modes)}\n"
+                                       f"damping_ratio = {ratio}")
+    problem = build_problem(parse_scenario(text))
+    zeta, omega = problem.bridge.zeta, problem.bridge.omega
+    np.testing.assert_allclose(zeta[[modes[0] - 1, modes[1] - 1]], ratio, rtol=1e-12)
+    above = np.arange(omega.size) > modes[1] - 1
+    assert np.all(zeta[above] > ratio)
 
 
 def test_missing_scenario_file(tmp_path, capsys):

@@ -17,6 +17,9 @@ Format (all tables optional unless marked; defaults in brackets)::
     n_modes = 40                # or: keep this many modes (overrides the cutoff if given)
     rail_transition = 3.0       # C2 rail transition at each deck end [m]           [3.0]
                                 #   (the rail spans the deck joint; VBIProblem docstring)
+    damping_modes = [1, 2]      # Rayleigh damping: the two modes (1-based numbers of the
+                                #   modal basis) that get damping_ratio    [[1, 2], paper]
+    damping_ratio = 0.05        # their damping ratio [-], 0 <= ratio < 1    [0.05, paper]
 
     [train]
     kind = "paper"              # "paper" | "sprung_mass" | "hslm"              ["paper"]
@@ -66,18 +69,19 @@ Speeds are given in km/h only under ``speed_kmh`` (DESIGN.md).
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from bridge_fem.errors import FEModelError
+from bridge_fem.modal import RayleighDamping
 from vbi_exudyn.datafile import check_keys, check_number
 from vbi_exudyn.errors import InputError
 
 _TABLES = {
     "bridge": ((), ("type", "parameters", "track", "modes_cutoff_hz", "n_modes",
-                    "rail_transition")),
+                    "rail_transition", "damping_modes", "damping_ratio")),
     "train": ((), ("kind", "vehicle", "n_vehicles", "hslm")),
     "run": (("speed_kmh",), ("dt", "run_in", "tail", "solver", "spectral_radius")),
     "irregularity": ((), ("spectrum", "seed", "min_wavelength", "max_wavelength",
@@ -113,6 +117,8 @@ class Scenario:
     bridge_type, bridge_parameters, track, modes_cutoff_hz, n_modes :
         Bridge choice, arch parameter file (Path or None), loaded track index, mode
         selection [Hz] / count.
+    damping : RayleighDamping
+        The bridge's Rayleigh damping (two modes and their ratio).
     train_kind, vehicle, n_vehicles, hslm :
         Train choice.
     speed : float
@@ -148,6 +154,7 @@ class Scenario:
     max_wavelength: float
     ramp_length: float
     irregularity_file: Path | None
+    damping: RayleighDamping = RayleighDamping()
     wind: dict | None = None
 
     @property
@@ -257,6 +264,7 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
         ramp_length=check_number(irr.get("ramp_length", 50.0), "positive",
                                  at("irregularity", "ramp_length")),
         irregularity_file=csv_file)
+    scenario = replace(scenario, damping=_damping(b, at))
     if "wind" in data:
         scenario = _with_wind(scenario, tables["wind"], at)
     if scenario.spectral_radius > 1:
@@ -267,6 +275,23 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
     return scenario
 
 
+def _damping(bridge: dict, at) -> RayleighDamping:
+    """[bridge] damping_modes / damping_ratio -> RayleighDamping (defaults: the paper's)."""
+    default = RayleighDamping()
+    modes = bridge.get("damping_modes", [default.mode_a, default.mode_b])
+    where = at("bridge", "damping_modes")
+    if (not isinstance(modes, list) or len(modes) != 2
+            or not all(isinstance(m, int) and not isinstance(m, bool) for m in modes)):
+        raise InputError(f"{where}: must be a list of two mode numbers, got {modes!r}")
+    if min(modes) < 1 or modes[0] == modes[1]:
+        raise InputError(f"{where}: must be two distinct mode numbers >= 1, got {modes!r}")
+    ratio = check_number(bridge.get("damping_ratio", default.zeta_a), "nonnegative",
+                         at("bridge", "damping_ratio"))
+    if ratio >= 1.0:
+        raise InputError(f"{at('bridge', 'damping_ratio')}: must be < 1, got {ratio!r}")
+    return RayleighDamping(modes[0], modes[1], ratio, ratio)
+
+
 def _triple(value, where):
     if (not isinstance(value, list) or len(value) != 3
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
@@ -275,7 +300,6 @@ def _triple(value, where):
 
 
 def _with_wind(scenario: Scenario, table: dict, at) -> Scenario:
-    from dataclasses import replace
 
     def flag(key, default):
         value = table.get(key, default)
@@ -385,11 +409,16 @@ def build_problem(scenario: Scenario):
         if scenario.track >= len(bridge.rail_y):
             raise InputError(f"{where}: [bridge] track: the bridge has "
                              f"{len(bridge.rail_y)} track(s), got index {scenario.track}")
-        modal = cached_modal_analysis(bridge.model, deck_nodes=bridge.deck_nodes.ravel(),
-                                      half_width=0.5 * bridge.params.width, **selection)
+        classes = dict(deck_nodes=bridge.deck_nodes.ravel(),
+                       half_width=0.5 * bridge.params.width)
     else:
         bridge = simply_supported_beam()
-        modal = cached_modal_analysis(bridge.model, deck_nodes=bridge.deck_nodes, **selection)
+        classes = dict(deck_nodes=bridge.deck_nodes)
+    try:
+        modal = cached_modal_analysis(bridge.model, damping=scenario.damping, **classes,
+                                      **selection)
+    except FEModelError as exc:  # a damping mode beyond the basis
+        raise InputError(f"{where}: [bridge] damping_modes: {exc}") from None
 
     try:
         probe = (arch_problem(bridge, modal, train, scenario.speed, scenario.dt,
@@ -442,7 +471,6 @@ def build_problem(scenario: Scenario):
 def _add_wind(problem, bridge, scenario: Scenario, where: str):
     """The scenario's wind as ExternalLoads of the problem (deck: steady + buffeting on
     the deck centre line; car bodies: steady, while on the bridge)."""
-    from dataclasses import replace
 
     from vbi_exudyn.problem import ExternalLoads
     from vbi_exudyn.train import Train
