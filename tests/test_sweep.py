@@ -15,7 +15,7 @@ import pytest
 from vbi_exudyn import sweep as sweep_module
 from vbi_exudyn.cli import main
 from vbi_exudyn.safety import contact_events, safety_summary
-from vbi_exudyn.scenario import build_problem, parse_scenario, solve
+from vbi_exudyn.scenario import build_problem, load_scenario, parse_scenario, solve
 from vbi_exudyn.resonance import regular_spacing, resonance_speeds
 from vbi_exudyn.sweep import (PEAK_UNITS, load_sweep, parse_sweep, run_sweep, scenario_toml,
                               write_atomically)
@@ -130,6 +130,21 @@ def test_resonance_prediction_of_the_paper_train_on_the_beam():
 
 
 # ------------------------------------------------------------------ per-case peaks
+def test_resonance_speeds_of_the_paper_train_on_the_calibrated_arch():
+    """Paper section 3: critical speeds 184 / 270 / 363 km/h of the first three vertical
+    modes (2.04 / 3.00 / 4.03 Hz, 25 m vehicles) and 227 km/h for the vehicle (0.90 Hz;
+    our Pioneer bounce is 0.8935 Hz). The calibrated arch and the ten-vehicle scenario
+    reproduce them within 1 % (the modes within 0.1 %, the rounding of the paper's
+    km/h values 0.3 %)."""
+    from pathlib import Path
+
+    path = Path(__file__).parents[1] / "scenarios" / "paper_fig3_ten.toml"
+    prediction = resonance_speeds(build_problem(load_scenario(path)))
+    assert prediction.spacing_m == pytest.approx(25.0, abs=1e-9)
+    np.testing.assert_allclose(prediction.bridge_speeds_kmh, [184.0, 270.0, 363.0], rtol=0.01)
+    assert prediction.vehicle_speeds_kmh[1] == pytest.approx(227.0, rel=0.01)
+
+
 def test_case_peaks_equal_a_direct_run_and_vbi_run(tmp_path, capsys):
     path = write_sweep(tmp_path, PAPER_BEAM,
                        '[sweep.vary]\n"run.speed_kmh" = [150.0, 250.0]\n')
