@@ -20,9 +20,10 @@ span, width and member types are published. The calibration recorded in
 
     python scenarios/validation/calibrate_arch.py [--spacing 10] [--maxiter 25]
 
-Measured (2 cores, about 6 min, 25 evaluations): started from the 10 m layout with the
-earlier members (1.391 / 2.013 / 2.750 Hz, ratios 1 : 1.447 : 1.977) the optimiser reached
-the packaged values (they are its result, rounded): physical bridge 1.431 / 2.103 / 2.823
+Measured (2 cores, about 6 min: 6 iterations, each with a 10-point finite-difference
+Jacobian): started from the 10 m layout with the earlier members (1.391 / 2.013 / 2.750
+Hz, ratios 1 : 1.447 : 1.977) the optimiser reached the packaged values (they are its
+result, rounded): physical bridge 1.431 / 2.103 / 2.823
 Hz, ratios 1 : 1.470 : 1.973, quarter-span uplift +0.17 mm; stiffness_factor 2.035 ->
 2.041 / 3.000 / 4.027 Hz, ten-vehicle static midspan -2.75 mm, uplift +0.082 mm.
 """
