@@ -1,4 +1,4 @@
-"""Matplotlib 3D figures of a model and of a mode shape (PNG, for reports).
+"""Matplotlib 3D figures of a model, a mode shape and deformed shapes (PNG, for reports).
 
 Uses the non-interactive Agg backend: no display needed, safe in batch runs.
 """
@@ -11,6 +11,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
 
 from bridge_fem.assembly import DOF_PER_NODE  # noqa: E402
@@ -82,3 +83,89 @@ def plot_mode(model, modal, mode: int, path, scale: float | None = None) -> Path
     ax.set_title(f"mode {mode}: {modal.frequencies_hz[mode - 1]:.3f} Hz, "
                  f"{modal.mode_class[mode - 1]}")
     return _save(fig, path)
+
+
+def _nice_factor(value: float) -> float:
+    """The largest of 1, 2, 5 x 10^k not above ``value`` (> 0)."""
+    decade = 10.0 ** np.floor(np.log10(value))
+    return float(max(m for m in (1.0, 2.0, 5.0, 10.0) if m * decade <= value * (1 + 1e-12))
+                 * decade)
+
+
+def amplification_factor(model, translations: np.ndarray) -> float:
+    """Default amplification of :func:`plot_deformed_shapes`: the largest translation
+    [m] of all panels is drawn as about 5 % of the model's largest dimension, the factor
+    rounded down to 1, 2 or 5 x 10^k [-] so that it reads well; 1 if nothing moves."""
+    peak = float(np.abs(translations).max()) if translations.size else 0.0
+    if peak == 0.0:
+        return 1.0
+    extent = float(np.ptp(model.nodes, axis=0).max())
+    return _nice_factor(0.05 * extent / peak)
+
+
+def _fit_limits(ax, nodes: np.ndarray, pad: float) -> None:
+    """Axis limits of the undeformed box plus ``pad`` [m], box aspect true to scale."""
+    lo, hi = nodes.min(axis=0) - pad, nodes.max(axis=0) + pad
+    span = hi - lo
+    span = np.maximum(span, 0.08 * span.max())
+    centre = (lo + hi) / 2
+    for setter, c, s in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, span):
+        setter(c - s / 2, c + s / 2)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(3))
+    ax.set_box_aspect(tuple(span), zoom=1.5)
+
+
+def plot_deformed_shapes(model, displacements, titles, path, scale: float | None = None):
+    """Grid of 3D views of the deformed model, one panel per row of ``displacements``.
+
+    Each panel draws the undeformed model faintly and the deformed one on top,
+    ``nodes + scale * translations``, with the same amplification factor in every panel;
+    the factor is stated in the figure title.
+
+    Parameters
+    ----------
+    model : FEModel
+    displacements : (n_panels, n_dof) array
+        Nodal displacements in the model's DOF numbering [m, rad] (rotations not drawn).
+    titles : sequence of str
+        One title per panel (e.g. the time instant).
+    path : str or Path
+        PNG file to write.
+    scale : float, optional
+        Amplification factor [-], > 0 (default :func:`amplification_factor`).
+
+    Returns
+    -------
+    (Path, list of Axes3D)
+        The written file and the panels' axes (one per instant).
+    """
+    u = np.asarray(displacements, dtype=float)
+    if u.ndim != 2 or u.shape[1] != model.n_dof or u.shape[0] < 1:
+        raise FEModelError(f"displacements must have shape (n_panels, {model.n_dof}), "
+                           f"got {u.shape}")
+    titles = [str(t) for t in titles]
+    if len(titles) != u.shape[0]:
+        raise FEModelError(f"titles: need one per panel ({u.shape[0]}), got {len(titles)}")
+    translations = u.reshape(u.shape[0], -1, DOF_PER_NODE)[:, :, :3]
+    if scale is None:
+        scale = amplification_factor(model, translations)
+    elif not (np.isfinite(scale) and scale > 0):
+        raise FEModelError(f"scale must be a positive amplification factor, got {scale!r}")
+    scale = float(scale)
+    pad = scale * float(np.abs(translations).max())
+    n_cols = 1 if u.shape[0] == 1 else 2
+    n_rows = -(-u.shape[0] // n_cols)
+    fig = plt.figure(figsize=(7.0 * n_cols, 3.2 * n_rows))
+    fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.93, wspace=0.0, hspace=0.1)
+    axes = []
+    for k, (shape, title) in enumerate(zip(translations, titles)):
+        ax = fig.add_subplot(n_rows, n_cols, k + 1, projection="3d")
+        _draw(ax, model, model.nodes, alpha=0.15, labels=False)
+        _draw(ax, model, model.nodes + scale * shape, labels=False)
+        _fit_limits(ax, model.nodes, pad)
+        ax.set_title(title, fontsize=9)
+        axes.append(ax)
+    fig.suptitle(f"deformed shapes, displacements amplified x {scale:g} "
+                 f"(largest translation {pad / scale * 1e3:.3g} mm)")
+    return _save(fig, path), axes

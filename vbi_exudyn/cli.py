@@ -3,7 +3,10 @@
 Sub-commands
 ------------
 ``vbi modal``    modal table of the arch (or a benchmark beam; ``--vtk FILE`` writes VTK).
-``vbi run``      run a scenario file: results.h5, summary.json and fig3.png in --out DIR.
+``vbi run``      run a scenario file: results.h5, summary.json and fig3.png in --out DIR;
+                 ``--fig4`` adds fig4.png (the deformed bridge at six instants, the
+                 paper's Fig. 4), ``--vtk`` adds fig4.png, bridge.vtu and the
+                 deformed-shape series bridge_deformed.pvd.
 ``vbi compare``  run a scenario with both solvers: overlay figure and table of differences.
 ``vbi vehicle``  eigen-analysis of a library vehicle with wheelsets held on rigid rails.
 ``vbi sweep``    run a parametric sweep file (:mod:`vbi_exudyn.sweep`): one JSON per case,
@@ -76,9 +79,53 @@ def _write_outputs(out_dir: Path, scenario, result, quiet: bool) -> None:
               "(see summary.json)", file=sys.stderr)
 
 
+#: default spacing of the --vtk frames [s] (20 frames per second of simulated time)
+DEFAULT_VTK_STEP = 0.05
+
+
+def _vtk_step(args: argparse.Namespace) -> float:
+    """The validated ``--vtk-step`` [s] (InputError before anything is computed)."""
+    import math
+
+    if args.vtk_step is None:
+        return DEFAULT_VTK_STEP
+    if not args.vtk:
+        raise InputError("--vtk-step: only with --vtk")
+    if not (math.isfinite(args.vtk_step) and args.vtk_step > 0):
+        raise InputError(f"--vtk-step: must be a positive number of seconds, "
+                         f"got {args.vtk_step:g}")
+    return args.vtk_step
+
+
+def _write_deformed_outputs(out_dir: Path, problem, result, vtk_step: float | None,
+                            quiet: bool) -> None:
+    """fig4.png (the paper's Fig. 4: the deformed bridge at six instants evenly spaced
+    while the train is on it, :func:`vbi_exudyn.deformed.paper_instants`) and, with
+    ``vtk_step`` [s], bridge.vtu and bridge_deformed.pvd with a frame every ``vtk_step``
+    over the whole run.
+
+    These are opt-in (``--fig4``, ``--vtk``): the default output set of ``vbi run``
+    (results.h5, summary.json, fig3.png) stays what scripts and tests expect, and the
+    series costs disk space (about 30 kB per arch frame)."""
+    import time
+
+    from vbi_exudyn.deformed import write_deformed_series, write_fig4
+
+    write_fig4(out_dir / "fig4.png", problem.fe_model, problem.bridge, result)
+    written = ["fig4.png"]
+    if vtk_step is not None:
+        start = time.perf_counter()
+        _, series = write_deformed_series(out_dir, problem.fe_model, problem.bridge,
+                                          result, vtk_step)
+        written += ["bridge.vtu", f"{series.name} ({time.perf_counter() - start:.1f} s)"]
+    if not quiet:
+        print(f"wrote {', '.join(written)}")
+
+
 def _cmd_run(args: argparse.Namespace) -> None:
     from vbi_exudyn.scenario import build_problem, load_scenario, solve
 
+    vtk_step = _vtk_step(args)
     scenario = load_scenario(args.scenario)
     solver = args.solver or scenario.solver
     out_dir = Path(args.out) if args.out else Path("results") / scenario.name
@@ -91,6 +138,9 @@ def _cmd_run(args: argparse.Namespace) -> None:
               f"{problem.dt:g} s, solver {solver}", flush=True)
     result = solve(problem, solver, progress=not args.quiet)
     _write_outputs(out_dir, scenario, result, args.quiet)
+    if args.fig4 or args.vtk:
+        _write_deformed_outputs(out_dir, problem, result, vtk_step if args.vtk else None,
+                                args.quiet)
 
 
 def _cmd_compare(args: argparse.Namespace) -> None:
@@ -169,6 +219,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--solver", default=None, choices=["exudyn", "condensed"],
                      help="override the scenario's solver")
     run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    run.add_argument("--fig4", action="store_true",
+                     help="also write fig4.png: the deformed bridge at six instants while "
+                          "the train is on it (the paper's Fig. 4)")
+    run.add_argument("--vtk", action="store_true",
+                     help="also write fig4.png, bridge.vtu and the deformed-shape series "
+                          "bridge_deformed.pvd (ParaView: Warp By Vector 'displacement')")
+    run.add_argument("--vtk-step", type=float, default=None, metavar="SECONDS",
+                     help=f"spacing of the --vtk frames [s] (default {DEFAULT_VTK_STEP:g})")
     run.set_defaults(func=_cmd_run)
 
     compare = sub.add_parser("compare", help="run both solvers and compare them")
