@@ -65,6 +65,8 @@ def nearest_samples(time, instants) -> np.ndarray:
     """Indices of the samples of ``time`` [s] nearest to each of ``instants`` [s]."""
     time = np.asarray(time, dtype=float)
     instants = np.atleast_1d(np.asarray(instants, dtype=float))
+    if time.size == 1:
+        return np.zeros(instants.shape, dtype=int)
     right = np.clip(np.searchsorted(time, instants), 1, time.size - 1)
     left = right - 1
     return np.where(instants - time[left] <= time[right] - instants, left, right)
