@@ -94,13 +94,14 @@ def _nice_factor(value: float) -> float:
 
 def amplification_factor(model, translations: np.ndarray) -> float:
     """Default amplification of :func:`plot_deformed_shapes`: the largest translation
-    [m] of all panels is drawn as about 5 % of the model's largest dimension, the factor
-    rounded down to 1, 2 or 5 x 10^k [-] so that it reads well; 1 if nothing moves."""
+    [m] of all panels is drawn as about 12 % of the model's largest dimension (a few mm on
+    a 140 m arch must show), the factor rounded down to 1, 2 or 5 x 10^k [-] so that it
+    reads well; 1 if nothing moves."""
     peak = float(np.abs(translations).max()) if translations.size else 0.0
     if peak == 0.0:
         return 1.0
     extent = float(np.ptp(model.nodes, axis=0).max())
-    return _nice_factor(0.05 * extent / peak)
+    return _nice_factor(0.12 * extent / peak)
 
 
 def _fit_limits(ax, nodes: np.ndarray, pad: float) -> None:
