@@ -78,6 +78,20 @@ def test_first_three_vertical_modes_match_the_paper(modal, k):
     assert vertical[k] == pytest.approx(PAPER_VERTICAL_HZ[k], rel=0.03)
 
 
+@pytest.mark.parametrize("element_size", [2.0, 1.0])
+def test_calibrated_modes_are_mesh_converged(modal, element_size):
+    """The calibration is a property of the bridge, not of the 1.25 m mesh: a coarser
+    (2 m) and a finer (1 m) deck mesh move the first three vertical modes by less than
+    0.5 % (measured: +0.3 % / -0.2 % at most) and keep them within 3 % of the paper."""
+    from dataclasses import replace
+    params = replace(load_arch_parameters(), element_size=element_size)
+    other = arch_modal_analysis(build_arch_bridge(params), n_modes=12)
+    vertical = other.frequencies_hz[other.modes_of_class("vertical")][:3]
+    default = modal.frequencies_hz[modal.modes_of_class("vertical")][:3]
+    np.testing.assert_allclose(vertical, default, rtol=5e-3)
+    np.testing.assert_allclose(vertical, PAPER_VERTICAL_HZ, rtol=0.03)
+
+
 @pytest.mark.parametrize("stiffness_factor, mass_factor", [(1.0, 1.0), (2.0, 1.0),
                                                            (1.0, 0.5), (1.5, 1.3)])
 def test_equivalent_model_factors_scale_frequencies_exactly(modal, stiffness_factor,
