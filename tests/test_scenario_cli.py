@@ -124,7 +124,16 @@ def test_exaggerated_irregularity_reports_unloading(tmp_path, capsys):
     path.write_text(text)
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--quiet"]) == 0
-    events = json.loads((out / "summary.json").read_text())["indices"]["contact_events"]
+
+    def refuse(constant):
+        raise ValueError(f"non-standard JSON constant {constant}")
+
+    # standard JSON (RFC 8259: no Infinity / NaN): Q/P of an unloaded wheel is undefined
+    indices = json.loads((out / "summary.json").read_text(), parse_constant=refuse)["indices"]
+    assert indices["derailment_factor"]["peak"] is None
+    assert indices["derailment_factor"]["ok"] is False
+    assert "unloaded" in indices["derailment_factor"]["note"]
+    events = indices["contact_events"]
     assert events["unloading_steps"] > 0
     assert events["first_unloading"]
     assert all("wheel unloads" in line and "vehicle" in line and "t = " in line

@@ -424,6 +424,13 @@ def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 1
     err = capsys.readouterr().err
+
+    def refuse(constant):
+        raise ValueError(f"non-standard JSON constant {constant}")
+
+    # standard JSON everywhere (no Infinity / NaN), also for the broken case's Q/P
+    for file in [out / "sweep.json", *sorted((out / "cases").glob("*.json"))]:
+        json.loads(file.read_text(), parse_constant=refuse)
     records = {c["case_id"]: c for c in json.loads((out / "sweep.json").read_text())["cases"]}
     assert list(records) == ["000_run_in=40_spectrum=german_low",
                              "001_run_in=40_spectrum=fra_1",
@@ -438,6 +445,7 @@ def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
     broken = records["003_run_in=180_spectrum=fra_1"]
     assert broken["status"] == "failed" and "rigid contact broken" in broken["reason"]
     assert broken["peaks"]["unloading_steps"] > 0                  # kept for diagnosis
+    assert broken["peaks"]["derailment_factor_max"] is None        # Q/P undefined: P <= 0
     # every case has its file; stderr names each failed case in one line, plus a total
     assert len(list((out / "cases").glob("*.json"))) == 4
     assert err.count("failed:") == 3 and "3 of 4 cases failed" in err

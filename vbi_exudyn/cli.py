@@ -40,8 +40,7 @@ def _cmd_vehicle(args: argparse.Namespace) -> None:
 
 
 def _write_outputs(out_dir: Path, scenario, result, quiet: bool) -> None:
-    import json
-
+    from vbi_exudyn.jsonout import json_text
     from vbi_exudyn.plots import fig3
     from vbi_exudyn.result import write_result
     from vbi_exudyn.safety import contact_events, safety_summary
@@ -54,7 +53,7 @@ def _write_outputs(out_dir: Path, scenario, result, quiet: bool) -> None:
                "indices": safety_summary(result, span=span)}
     write_result(out_dir / "results.h5", result)
     tmp = out_dir / ".summary.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2))
+    tmp.write_text(json_text(summary, indent=2))
     tmp.replace(out_dir / "summary.json")
     wind_on = scenario.wind is not None and scenario.wind["mean_speed"] > 0
     fig3(result, out_dir / "fig3.png", title=f"{scenario.name} ({result.solver})",
@@ -65,7 +64,8 @@ def _write_outputs(out_dir: Path, scenario, result, quiet: bool) -> None:
         for key in ("derailment_factor", "offload_factor", "carbody_vertical_acceleration",
                     "carbody_lateral_acceleration"):
             e = idx[key]
-            print(f"{key:<32} {e['peak']:.4g} (limit {e['limit']}) {'ok' if e['ok'] else 'EXCEEDED'}")
+            peak = "undefined" if e["peak"] is None else f"{e['peak']:.4g}"
+            print(f"{key:<32} {peak} (limit {e['limit']}) {'ok' if e['ok'] else 'EXCEEDED'}")
         uz = [k for k in idx if k.startswith("bridge_") and k.endswith("uz_displacement")]
         for key in uz:
             print(f"{key:<32} {idx[key]['peak'] * 1e3:.3f} mm")
@@ -144,8 +144,6 @@ def _cmd_run(args: argparse.Namespace) -> None:
 
 
 def _cmd_compare(args: argparse.Namespace) -> None:
-    import json
-
     from vbi_exudyn.compare import compare_results, format_comparison
     from vbi_exudyn.plots import overlay
     from vbi_exudyn.scenario import build_problem, load_scenario, solve
@@ -159,9 +157,11 @@ def _cmd_compare(args: argparse.Namespace) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     overlay([exudyn, condensed], out_dir / "compare.png")
     tmp = out_dir / ".compare.json.tmp"
-    tmp.write_text(json.dumps({"scenario": str(scenario.path), "rows": rows,
-                               "wall_time": {"exudyn": exudyn.wall_time,
-                                             "condensed": condensed.wall_time}}, indent=2))
+    from vbi_exudyn.jsonout import json_text
+
+    tmp.write_text(json_text({"scenario": str(scenario.path), "rows": rows,
+                              "wall_time": {"exudyn": exudyn.wall_time,
+                                            "condensed": condensed.wall_time}}, indent=2))
     tmp.replace(out_dir / "compare.json")
     print(format_comparison(rows, ("exudyn", "condensed")))
     print(f"wrote {out_dir / 'compare.png'} and compare.json")

@@ -152,6 +152,9 @@ def safety_summary(result: SimulationResult, limits: Limits = Limits(), mu: floa
                    span: float | None = None, on_bridge_only: bool = True) -> dict:
     """Peaks of every index with its limit and whether it holds (a JSON-ready dict).
 
+    An index that is undefined because a judged wheel unloaded (Q/P with P <= 0) has
+    ``"peak": None``, ``"ok": False`` and a ``"note"`` (standard JSON has no infinity).
+
     Parameters
     ----------
     span : float, optional
@@ -163,6 +166,10 @@ def safety_summary(result: SimulationResult, limits: Limits = Limits(), mu: floa
     out = {}
 
     def entry(name, value, limit, unit):
+        if not np.isfinite(value):  # Q/P where a judged wheel unloaded (P <= 0)
+            out[name] = {"peak": None, "limit": limit, "unit": unit, "ok": False,
+                         "note": "undefined: a wheel unloaded (P <= 0), see contact_events"}
+            return
         out[name] = {"peak": value, "limit": limit, "unit": unit,
                      "ok": bool(limit is None or value <= limit)}
 

@@ -75,6 +75,7 @@ import numpy as np
 from bridge_fem.errors import FEModelError
 from vbi_exudyn.datafile import check_keys, read_toml
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.jsonout import json_text
 from vbi_exudyn.resonance import ResonanceSpeeds, resonance_speeds
 
 #: The peaks recorded for every case, with their units. ``midspan_*``: the bridge's
@@ -484,7 +485,7 @@ def run_case(case: SweepCase, base_path: str, cases_dir: str,
         record["status"] = "failed"
         record["reason"] = _one_line(f"{type(exc).__name__}: {exc}")
         record["traceback"] = traceback.format_exc()
-    write_atomically(folder / f"{case.case_id}.json", json.dumps(record, indent=1))
+    write_atomically(folder / f"{case.case_id}.json", json_text(record))
     return record
 
 
@@ -716,7 +717,8 @@ def write_summary(sweep: Sweep, records: tuple, prediction: ResonanceSpeeds | No
     for r in records:
         values = [json.dumps(v) if isinstance(v, list) else v
                   for v in (r.case.value(k) for k in keys)]
-        peaks = ["" if r.peaks is None else repr(r.peaks[name]) for name in PEAK_UNITS]
+        peaks = ["" if r.peaks is None or r.peaks[name] is None else repr(r.peaks[name])
+                 for name in PEAK_UNITS]
         writer.writerow([r.case.case_id, r.status] + values + peaks
                         + ["" if r.wall_time is None else f"{r.wall_time:.3f}", r.reason])
     files = [write_atomically(out_dir / "sweep.csv", buffer.getvalue())]
@@ -739,7 +741,7 @@ def write_summary(sweep: Sweep, records: tuple, prediction: ResonanceSpeeds | No
                    "solver": r.solver, "wall_time": r.wall_time, "peaks": r.peaks}
                   for r in records],
     }
-    files.append(write_atomically(out_dir / "sweep.json", json.dumps(summary, indent=1)))
+    files.append(write_atomically(out_dir / "sweep.json", json_text(summary)))
     if sweep.is_speed_sweep:
         from vbi_exudyn.plots import speed_sweep_figure
 
