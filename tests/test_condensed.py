@@ -32,17 +32,6 @@ STIFF = BeamSection(area=1.0, Iy=60.0, Iz=80.0, J=50.0, name="stiff")
 
 
 @pytest.fixture(scope="module")
-def beam():
-    """The 25 m Yang & Yau beam (soft: for sprung masses)."""
-    return simply_supported_beam()
-
-
-@pytest.fixture(scope="module")
-def beam_modes(beam):
-    return modal_analysis(beam.model, n_modes=None, f_max_hz=200.0, deck_nodes=beam.deck_nodes)
-
-
-@pytest.fixture(scope="module")
 def stiff_beam():
     """A 30 m beam stiff enough for a 31-DOF vehicle at speed (midspan ≈ 1 mm)."""
     return simply_supported_beam(30.0, 24, section=STIFF)

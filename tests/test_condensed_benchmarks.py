@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from bridge_fem.modal import RayleighDamping, modal_analysis
-from bridge_fem.simple import YANG_YAU_MATERIAL, YANG_YAU_SECTION, simply_supported_beam
+from bridge_fem.simple import YANG_YAU_MATERIAL, YANG_YAU_SECTION
 from reference_solutions import fryba_moving_force, sprung_mass_modal
 from vbi_exudyn.condensed import solve_condensed
 from vbi_exudyn.problem import SprungMassTrain, beam_problem
@@ -51,11 +51,6 @@ def get_solver(name):
     if solve is None:
         pytest.skip("vbi_exudyn.exudyn_solver.solve_exudyn not written yet")
     return solve
-
-
-@pytest.fixture(scope="module")
-def beam():
-    return simply_supported_beam()
 
 
 @pytest.fixture(scope="module")

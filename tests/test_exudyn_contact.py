@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from bridge_fem.modal import modal_analysis
-from bridge_fem.simple import simply_supported_beam
 from vbi_exudyn.contact import RailContacts
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.exudyn_solver import _warn_rail_ends
@@ -13,11 +12,6 @@ from vbi_exudyn.irregularity import generate_irregularity
 from vbi_exudyn.problem import SprungMassTrain, beam_problem
 from vbi_exudyn.train import AxleLoads, paper_train
 from vbi_exudyn.vehicle import load_sprung_mass
-
-
-@pytest.fixture(scope="module")
-def beam():
-    return simply_supported_beam()
 
 
 @pytest.fixture(scope="module")

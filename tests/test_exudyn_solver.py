@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from bridge_fem.modal import RayleighDamping, modal_analysis
-from bridge_fem.simple import simply_supported_beam
 from bridge_fem.statics import solve_static
 from reference_solutions import fryba_moving_force
 from vbi_exudyn.errors import InputError
@@ -24,17 +23,6 @@ STATIC_WHEEL_LOAD = 71122.5          # Pioneer M, (42400 + 2 3400 + 4 2200) 9.81
 # runs without a rail transition (the contract's bare rails) warn about the slope jump at
 # the supports; harmless here (crawling, or only the run-in is checked)
 NO_TRANSITION = pytest.mark.filterwarnings("ignore:rail_transition_length is 0")
-
-
-@pytest.fixture(scope="module")
-def beam():
-    return simply_supported_beam()
-
-
-@pytest.fixture(scope="module")
-def beam_modes(beam):
-    """Every mode up to 200 Hz (5 % Rayleigh damping on modes 1, 2)."""
-    return modal_analysis(beam.model, n_modes=None, f_max_hz=200.0, deck_nodes=beam.deck_nodes)
 
 
 @pytest.fixture(scope="module")
