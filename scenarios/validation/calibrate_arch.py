@@ -14,7 +14,8 @@ span, width and member types are published. The calibration recorded in
    10 m ±1.1 % (the default).
 2. **Level**: one stiffness factor s = exp(2 mean log(f_target / f)) on every elastic
    modulus. No plausible member set reaches the level with a realistic mass (see the
-   data file); a uniform factor keeps mode shapes and frequency ratios and scales static
+   data file): the script also prints the bare-steel bound, the fitted members with a
+   massless deck and no track or parapet mass; a uniform factor keeps mode shapes and frequency ratios and scales static
    deflections by 1/s, which lands the ten-vehicle static deflection near the paper's
    ~3 mm (printed).
 
@@ -24,8 +25,9 @@ Measured (2 cores, about 6 min: 6 iterations, each with a 10-point finite-differ
 Jacobian): started from the 10 m layout with the earlier members (1.391 / 2.013 / 2.750
 Hz, ratios 1 : 1.447 : 1.977) the optimiser reached the packaged values (they are its
 result, rounded): physical bridge 1.431 / 2.103 / 2.823
-Hz, ratios 1 : 1.470 : 1.973, quarter-span uplift +0.17 mm; stiffness_factor 2.035 ->
-2.041 / 3.000 / 4.027 Hz, ten-vehicle static midspan -2.75 mm, uplift +0.082 mm.
+Hz, ratios 1 : 1.470 : 1.973, quarter-span uplift +0.17 mm; bare-steel bound 1.84 / 3.17 /
+4.04 Hz; stiffness_factor 2.035 -> 2.041 / 3.000 / 4.027 Hz, ten-vehicle static midspan
+-2.75 mm, uplift +0.082 mm.
 """
 from __future__ import annotations
 
@@ -158,10 +160,14 @@ def main() -> None:
     f, uplift, static = evaluate(physical)
     factor = float(np.exp(2.0 * np.mean(np.log(TARGET_HZ / f))))
     f_eq, uplift_eq, static_eq = evaluate(replace(physical, stiffness_factor=factor))
+    bare = replace(physical, concrete=replace(physical.concrete, density=0.0),
+                   track_mass_per_track=0.0, parapet_mass_per_edge=0.0)
+    f_bare = evaluate(bare)[0]
     print("members:", ", ".join(f"{n} = {get(physical):.4g}" for n, get, _, _ in TUNED))
     print(f"physical bridge: {np.round(f, 3)} Hz, ratios {np.round(f / f[0], 3)} "
           f"(paper {np.round(TARGET_HZ / TARGET_HZ[0], 3)}), uplift {uplift * 1e3:+.3f} mm, "
           f"ten-vehicle static {static * 1e3:.2f} mm")
+    print(f"bare-steel bound (massless deck, no track or parapets): {np.round(f_bare, 3)} Hz")
     print(f"stiffness_factor = {factor:.3f}: {np.round(f_eq, 3)} Hz "
           f"({np.round(100 * (f_eq / TARGET_HZ - 1), 2)} %), uplift {uplift_eq * 1e3:+.3f} mm, "
           f"ten-vehicle static {static_eq * 1e3:.2f} mm (paper: about 3 mm dynamic)")
