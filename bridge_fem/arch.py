@@ -42,16 +42,25 @@ at z = 0):
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from bridge_fem.errors import FEModelError
+from bridge_fem.modal import ModalBridge, RayleighDamping, modal_analysis
 from bridge_fem.model import FEModel
-from bridge_fem.sections import (BeamSection, Material, ShellSection, TrussSection,
-                                 box_section, i_section)
+from bridge_fem.sections import (
+    BeamSection,
+    Material,
+    ShellSection,
+    TrussSection,
+    box_section,
+    i_section,
+)
 
 DEFAULT_PARAMETER_FILE = "arch_default.toml"
 RIB_WEB_PATTERNS = ("N", "X")
@@ -185,13 +194,13 @@ class ArchParameters:
                 raise FEModelError(f"ArchParameters.track_centre_lines: track at y = {c} puts "
                                    "a rail outside the deck")
 
-    def rib_depth_at(self, xi):
+    def rib_depth_at(self, xi: ArrayLike) -> np.ndarray:
         """Truss-rib depth [m] at relative position ξ = x / span (parabolic variation)."""
         xi = np.asarray(xi, dtype=float)
         crown = 4.0 * xi * (1.0 - xi)
         return self.rib_depth * crown + self.rib_depth_springing * (1.0 - crown)
 
-    def physical(self) -> "ArchParameters":
+    def physical(self) -> ArchParameters:
         """The same bridge with the equivalent-model factors set to 1 (physical members)."""
         return replace(self, stiffness_factor=1.0, mass_factor=1.0)
 
@@ -205,8 +214,8 @@ class ArchParameters:
         return 0.5 * self.deck_thickness + 0.5 * member.height
 
 
-_SECTION_SHAPES = {"rib": "box", "rib_upper": "box", "girder": "box", "crossbeam": "I", "stringer": "I",
-                   "strut": "box", "bracing": "box"}
+_SECTION_SHAPES = {"rib": "box", "rib_upper": "box", "girder": "box", "crossbeam": "I",
+                   "stringer": "I", "strut": "box", "bracing": "box"}
 _SCHEMA = {
     "geometry": {"span", "width", "rise", "suspender_spacing", "element_size",
                  "deck_thickness", "bracing_clearance", "rib_depth", "rib_depth_springing"},
@@ -282,7 +291,7 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
                                        density=_number(t, "density", where), name=name)
         except FEModelError as exc:
             raise FEModelError(f"{where}: [materials.{name}] {exc}") from None
-    plates = {}
+    plates: dict[str, Any] = {}
     for name, shape in _SECTION_SHAPES.items():
         t = _table(secs, name, {"height", "width", "t_web", "t_flange"}, f"{where}: [sections]")
         plate = PlateSection(shape, *(_number(t, k, f"{where}: [sections.{name}]")
@@ -303,8 +312,12 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
             isinstance(c, (int, float)) and not isinstance(c, bool) for c in centre_lines):
         raise FEModelError(f"{where}: [track] centre_lines must be a list of numbers")
     try:
+        geometry: dict[str, Any] = {k: _number(geo, k, f"{where}: [geometry]")
+                                    for k in _SCHEMA["geometry"]}
+        factors: dict[str, Any] = {k: _number(equivalent, k, f"{where}: [equivalent_model]")
+                                   for k in _SCHEMA["equivalent_model"]}
         return ArchParameters(
-            **{k: _number(geo, k, f"{where}: [geometry]") for k in _SCHEMA["geometry"]},
+            **geometry,
             track_centre_lines=tuple(float(c) for c in centre_lines),
             rail_half_spacing=_number(track, "rail_half_spacing", f"{where}: [track]"),
             steel=materials["steel"], concrete=materials["concrete"], **plates,
@@ -314,8 +327,7 @@ def load_arch_parameters(path: str | Path | None = None) -> ArchParameters:
             rib_web_pattern=web["pattern"],
             track_mass_per_track=_number(mass, "track_per_track", where),
             parapet_mass_per_edge=_number(mass, "parapets_per_edge", where),
-            **{k: _number(equivalent, k, f"{where}: [equivalent_model]")
-               for k in _SCHEMA["equivalent_model"]})
+            **factors)
     except FEModelError as exc:
         raise FEModelError(f"{where}: {exc}") from None
 
@@ -362,7 +374,8 @@ class ArchBridge:
     def midspan_rail_nodes(self, track: int = 0) -> tuple[int, int]:
         """Deck nodes under the +y and −y rails of ``track`` at midspan."""
         i = int(np.argmin(np.abs(self.x - 0.5 * self.params.span)))
-        return tuple(int(self.deck_line(yr)[i]) for yr in self.rail_y[track])
+        plus, minus = (int(self.deck_line(yr)[i]) for yr in self.rail_y[track])
+        return plus, minus
 
 
 def _subdivide(points: np.ndarray, size: float) -> np.ndarray:
@@ -418,10 +431,10 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
                      axis=-1).reshape(-1, 4)
     model.add_shells("deck", quads, ShellSection(p.deck_thickness), concrete)
 
-    def along(line):
+    def along(line: np.ndarray) -> np.ndarray:
         return np.column_stack([line[:-1], line[1:]])
 
-    def below(member):
+    def below(member: PlateSection) -> tuple[float, float, float]:
         return (0.0, 0.0, -p.girder_offset(member))
 
     girder_lines = np.concatenate([along(deck[:, j]) for j in j_edge])
@@ -513,10 +526,9 @@ def build_arch_bridge(params: ArchParameters | None = None) -> ArchBridge:
 
 
 def arch_modal_analysis(bridge: ArchBridge, n_modes: int | None = 20,
-                        f_max_hz: float | None = None, damping=None):
+                        f_max_hz: float | None = None,
+                        damping: RayleighDamping | None = None) -> ModalBridge:
     """Modal analysis of the arch with its deck nodes used for the mode classes."""
-    from bridge_fem.modal import modal_analysis
-
     return modal_analysis(bridge.model, n_modes=n_modes, f_max_hz=f_max_hz, damping=damping,
                           deck_nodes=bridge.deck_nodes.ravel(),
                           half_width=0.5 * bridge.params.width)

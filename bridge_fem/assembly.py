@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from bridge_fem.errors import FEModelError
+
 DOF_PER_NODE = 6
 
 
@@ -53,7 +55,7 @@ def assemble(dofs: np.ndarray, matrices: np.ndarray, n_dof: int) -> sp.csr_matri
     matrices = np.asarray(matrices, dtype=float)
     n_el, k = dofs.shape
     if matrices.shape != (n_el, k, k):
-        raise ValueError(f"matrices must have shape {(n_el, k, k)}, got {matrices.shape}")
+        raise FEModelError(f"matrices must have shape {(n_el, k, k)}, got {matrices.shape}")
     rows = np.broadcast_to(dofs[:, :, None], (n_el, k, k)).ravel()
     cols = np.broadcast_to(dofs[:, None, :], (n_el, k, k)).ravel()
     coo = sp.coo_matrix((matrices.ravel(), (rows, cols)), shape=(n_dof, n_dof))

@@ -1,27 +1,34 @@
 """Matplotlib 3D figures of a model, a mode shape and deformed shapes (PNG, for reports).
 
-Uses the non-interactive Agg backend: no display needed, safe in batch runs.
+The figures are :class:`matplotlib.figure.Figure` objects drawn without pyplot, so no
+backend is selected or changed (no display needed in batch runs, and the user's backend,
+e.g. in Jupyter, is left alone). PNG files are written atomically
+(:func:`bridge_fem.atomic.atomic_path`).
 """
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
-from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection  # noqa: E402
-
-from bridge_fem.assembly import DOF_PER_NODE  # noqa: E402
-from bridge_fem.errors import FEModelError  # noqa: E402
+from bridge_fem.assembly import DOF_PER_NODE
+from bridge_fem.atomic import atomic_path
+from bridge_fem.errors import FEModelError
+from bridge_fem.modal import ModalBridge
+from bridge_fem.model import FEModel
 
 _COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
             "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 
 
-def _draw(ax, model, xyz, alpha=1.0, labels=True):
+def _draw(ax: Any, model: FEModel, xyz: np.ndarray, alpha: float = 1.0,
+          labels: bool = True) -> None:
     for k, group in enumerate(model.groups):
         colour = _COLOURS[k % len(_COLOURS)]
         cells = xyz[group.connectivity]
@@ -42,19 +49,19 @@ def _draw(ax, model, xyz, alpha=1.0, labels=True):
     ax.set_zlabel("Z [m]")
 
 
-def _save(fig, path) -> Path:
+def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise FEModelError(f"figure {str(path)!r}: the file name must end in .png")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    with atomic_path(path, suffix=".png") as tmp:
+        fig.savefig(tmp, dpi=150, bbox_inches="tight")
     return path
 
 
-def plot_model(model, path, title: str = "") -> Path:
+def plot_model(model: FEModel, path: str | os.PathLike[str], title: str = "") -> Path:
     """3D view of the undeformed model, one colour per element group; writes a PNG."""
-    fig = plt.figure(figsize=(10, 5))
+    fig = Figure(figsize=(10, 5))
     ax = fig.add_subplot(projection="3d")
     _draw(ax, model, model.nodes)
     ax.legend(loc="upper left", fontsize=7)
@@ -62,7 +69,8 @@ def plot_model(model, path, title: str = "") -> Path:
     return _save(fig, path)
 
 
-def plot_mode(model, modal, mode: int, path, scale: float | None = None) -> Path:
+def plot_mode(model: FEModel, modal: ModalBridge, mode: int, path: str | os.PathLike[str],
+              scale: float | None = None) -> Path:
     """3D view of mode ``mode`` (1-based) over the faint undeformed model; writes a PNG.
 
     Parameters
@@ -76,7 +84,7 @@ def plot_mode(model, modal, mode: int, path, scale: float | None = None) -> Path
     extent = float(np.ptp(model.nodes, axis=0).max())
     scale = 0.05 * extent if scale is None else float(scale)
     deformed = model.nodes + shape * scale / np.abs(shape).max()
-    fig = plt.figure(figsize=(10, 5))
+    fig = Figure(figsize=(10, 5))
     ax = fig.add_subplot(projection="3d")
     _draw(ax, model, model.nodes, alpha=0.15, labels=False)
     _draw(ax, model, deformed)
@@ -92,7 +100,7 @@ def _nice_factor(value: float) -> float:
                  * decade)
 
 
-def amplification_factor(model, translations: np.ndarray) -> float:
+def amplification_factor(model: FEModel, translations: np.ndarray) -> float:
     """Default amplification of :func:`plot_deformed_shapes`: the largest translation
     [m] of all panels is drawn as about 12 % of the model's largest dimension (a few mm on
     a 140 m arch must show), the factor rounded down to 1, 2 or 5 x 10^k [-] so that it
@@ -104,7 +112,7 @@ def amplification_factor(model, translations: np.ndarray) -> float:
     return _nice_factor(0.12 * extent / peak)
 
 
-def _fit_limits(ax, nodes: np.ndarray, pad: float) -> None:
+def _fit_limits(ax: Any, nodes: np.ndarray, pad: float) -> None:
     """Axis limits of the undeformed box plus ``pad`` [m], box aspect true to scale."""
     lo, hi = nodes.min(axis=0) - pad, nodes.max(axis=0) + pad
     span = hi - lo
@@ -117,7 +125,9 @@ def _fit_limits(ax, nodes: np.ndarray, pad: float) -> None:
     ax.set_box_aspect(tuple(span), zoom=1.5)
 
 
-def plot_deformed_shapes(model, displacements, titles, path, scale: float | None = None):
+def plot_deformed_shapes(model: FEModel, displacements: np.ndarray, titles: Sequence[str],
+                         path: str | os.PathLike[str],
+                         scale: float | None = None) -> tuple[Path, list[Any]]:
     """Grid of 3D views of the deformed model, one panel per row of ``displacements``.
 
     Each panel draws the undeformed model faintly and the deformed one on top,
@@ -157,7 +167,7 @@ def plot_deformed_shapes(model, displacements, titles, path, scale: float | None
     pad = scale * float(np.abs(translations).max())
     n_cols = 1 if u.shape[0] == 1 else 2
     n_rows = -(-u.shape[0] // n_cols)
-    fig = plt.figure(figsize=(7.0 * n_cols, 3.2 * n_rows))
+    fig = Figure(figsize=(7.0 * n_cols, 3.2 * n_rows))
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=0.93, wspace=0.0, hspace=0.1)
     axes = []
     for k, (shape, title) in enumerate(zip(translations, titles)):

@@ -8,23 +8,30 @@
 * :func:`write_modes` — the mode shapes as such a series (frame k = mode k).
 
 Every file is written to a temporary name in the target folder and renamed when
-complete, so an interrupted or failed export leaves nothing half-written.
+complete (:func:`bridge_fem.atomic.atomic_path`), so an interrupted or failed export
+leaves nothing half-written; files get the permissions of an ordinary ``open``.
 """
 from __future__ import annotations
 
 import os
-import tempfile
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 from xml.sax.saxutils import quoteattr
 
 import meshio
 import numpy as np
 
 from bridge_fem.assembly import DOF_PER_NODE
+from bridge_fem.atomic import atomic_path, write_text_atomically
 from bridge_fem.errors import FEModelError
+from bridge_fem.modal import ModalBridge
+from bridge_fem.model import FEModel
+
+PathLike = str | os.PathLike[str]
 
 
-def _cells(model):
+def _cells(model: FEModel) -> tuple[list[Any], list[np.ndarray], dict[str, np.ndarray]]:
     blocks, group_ids = [], []
     for gid, group in enumerate(model.groups):
         kind = "quad" if group.kind == "shell" else "line"
@@ -35,35 +42,31 @@ def _cells(model):
     return blocks, group_ids, field_data
 
 
-def _atomic_write(path: Path, mesh: meshio.Mesh) -> None:
+def _write_vtu(path: Path, mesh: meshio.Mesh) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".vtu", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
-def _vtu_path(path) -> Path:
+def _vtu_path(path: PathLike) -> Path:
     path = Path(path)
     if path.suffix not in (".vtu", ".pvd"):
         raise FEModelError(f"VTK output {str(path)!r}: the file name must end in .vtu or .pvd")
     return path.with_suffix(".vtu")
 
 
-def write_mesh(path, model) -> Path:
+def write_mesh(path: PathLike, model: FEModel) -> Path:
     """Write the undeformed mesh to ``path`` (.vtu); returns the path."""
     path = _vtu_path(path)
     blocks, group_ids, field_data = _cells(model)
-    _atomic_write(path, meshio.Mesh(model.nodes, blocks, cell_data={"group_id": group_ids},
+    _write_vtu(path, meshio.Mesh(model.nodes, blocks, cell_data={"group_id": group_ids},
                                     field_data=field_data))
     return path
 
 
-def write_series(path, model, displacements, times=None, names=None) -> Path:
+def write_series(path: PathLike, model: FEModel, displacements: np.ndarray,
+                 times: np.ndarray | None = None,
+                 names: Sequence[str] | None = None) -> Path:
     """Write a deformed-shape series: one ``.vtu`` per frame and a ``.pvd`` collection.
 
     Parameters
@@ -102,19 +105,16 @@ def write_series(path, model, displacements, times=None, names=None) -> Path:
                                        "rotation": per_node[:, 3:]},
                            field_data=frame_fields)
         frame = path.with_name(f"{path.stem}_{k:04d}.vtu")
-        _atomic_write(frame, mesh)
+        _write_vtu(frame, mesh)
         entries.append(f'    <DataSet timestep="{times[k]:.9g}" group="" part="0" '
                        f'file={quoteattr(frame.name)}/>')
     text = ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
             "  <Collection>\n" + "\n".join(entries) + "\n  </Collection>\n</VTKFile>\n")
-    fd, tmp = tempfile.mkstemp(suffix=".pvd", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
-    return path
+    return write_text_atomically(path, text)
 
 
-def write_modes(path, model, modal, scale: float | None = None) -> Path:
+def write_modes(path: PathLike, model: FEModel, modal: ModalBridge,
+                scale: float | None = None) -> Path:
     """Write the mode shapes of ``modal`` as a series (frame k = mode k, time = f_k [Hz]).
 
     Parameters

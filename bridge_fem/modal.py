@@ -22,11 +22,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from bridge_fem.assembly import DOF_PER_NODE
 from bridge_fem.errors import FEModelError
-from bridge_fem.statics import (check_mechanisms, check_zero_stiffness, lowest_eigenpairs,
-                                reduce)
+from bridge_fem.model import FEModel
+from bridge_fem.statics import check_mechanisms, check_zero_stiffness, lowest_eigenpairs, reduce
 
 MODE_CLASSES = ("vertical", "lateral", "torsional", "longitudinal", "local")
 
@@ -175,7 +176,8 @@ def classify_modes(phi: np.ndarray, nodes: np.ndarray, deck_nodes: np.ndarray,
     in a cross-section of one node θ is the node's rotation rx; b = ``half_width``
     turns the twist into a displacement at the deck edge. The class is the largest
     measure, or 'local' when the deck nodes move less than ``local_ratio`` times the
-    largest motion anywhere in the mode (translations, and rotations times b) (a mode of the arch ribs, a suspender, ...).
+    largest motion anywhere in the mode (translations, and rotations times b) (a mode of
+    the arch ribs, a suspender, ...).
 
     Parameters
     ----------
@@ -234,8 +236,9 @@ def classify_modes(phi: np.ndarray, nodes: np.ndarray, deck_nodes: np.ndarray,
     return tuple(classes)
 
 
-def modal_analysis(model, n_modes: int | None = 10, f_max_hz: float | None = None,
-                   damping: RayleighDamping | None = None, deck_nodes=None,
+def modal_analysis(model: FEModel, n_modes: int | None = 10, f_max_hz: float | None = None,
+                   damping: RayleighDamping | None = None,
+                   deck_nodes: ArrayLike | None = None,
                    half_width: float = 1.0, lumped_mass: bool = False) -> ModalBridge:
     """Modes of a supported :class:`~bridge_fem.model.FEModel`.
 
@@ -282,6 +285,7 @@ def modal_analysis(model, n_modes: int | None = 10, f_max_hz: float | None = Non
             break
         # grow the basis: the mode count of a plate-like structure grows about linearly
         # with frequency, so extrapolate (with a margin) instead of doubling blindly
+        assert f_max_hz is not None  # else `reached` above
         k = min(max(2 * k, int(np.ceil(1.3 * k * f_max_hz / f_last)) + 10), free.size - 2)
     omega = np.sqrt(values)
     keep = omega.size

@@ -3,17 +3,21 @@
 The model is a small builder: nodes and groups are added with ``add_*`` methods, each of
 which validates its input at once (missing nodes, zero-length elements, non-positive
 properties) and raises :class:`~bridge_fem.errors.FEModelError` with a one-line message.
-Matrices are assembled on demand (:meth:`FEModel.stiffness`, :meth:`FEModel.mass`).
+Matrices are assembled on demand: :meth:`FEModel.assemble` returns the stiffness and mass
+matrices (all DOFs, supports not applied).
 
 DOFs: 6 per node, ``dof = 6 * node + local`` with local order (ux, uy, uz, rx, ry, rz).
 Supports remove DOFs; :attr:`FEModel.free_dofs` lists the remaining ones.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import ArrayLike
 from scipy.spatial import cKDTree
 
 from bridge_fem.assembly import DOF_PER_NODE, assemble, element_dofs
@@ -30,7 +34,7 @@ _SUPPORT_PRESETS = {
 }
 
 
-def dof_local_indices(dofs) -> tuple[int, ...]:
+def dof_local_indices(dofs: str | Sequence[str]) -> tuple[int, ...]:
     """Local DOF indices (0..5) from a preset name ('fixed', 'pinned') or DOF names."""
     if isinstance(dofs, str):
         if dofs in _SUPPORT_PRESETS:
@@ -99,7 +103,7 @@ class FEModel:
     groups: list[ElementGroup] = field(default_factory=list)
     _point_nodes: list[np.ndarray] = field(default_factory=list, repr=False)
     _point_mass: list[np.ndarray] = field(default_factory=list, repr=False)
-    _fixed: np.ndarray = field(default=None, repr=False)
+    _fixed: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         nodes = np.asarray(self.nodes, dtype=float)
@@ -126,7 +130,7 @@ class FEModel:
     def n_dof(self) -> int:
         return DOF_PER_NODE * self.n_nodes
 
-    def dof(self, node, name: str) -> np.ndarray | int:
+    def dof(self, node: ArrayLike, name: str) -> np.ndarray | int:
         """Global DOF number(s) of ``name`` ('ux', ..., 'rz') at node index(es)."""
         (local,) = dof_local_indices((name,))
         return DOF_PER_NODE * np.asarray(node) + local
@@ -193,8 +197,9 @@ class FEModel:
         if bad.size:
             raise FEModelError(f"group {name!r}: element {int(bad[0])} has zero length")
 
-    def add_beams(self, name: str, connectivity, section: BeamSection, material: Material,
-                  ref_vector, offset_i=None, offset_j=None,
+    def add_beams(self, name: str, connectivity: ArrayLike, section: BeamSection,
+                  material: Material, ref_vector: ArrayLike, offset_i: ArrayLike | None = None,
+                  offset_j: ArrayLike | None = None,
                   rotary_inertia: bool = True) -> ElementGroup:
         """Add a group of 3D beams.
 
@@ -232,7 +237,8 @@ class FEModel:
         axis = ends[:, 1] - ends[:, 0]
         axis /= np.linalg.norm(axis, axis=1, keepdims=True)
         ref_norm = np.linalg.norm(ref, axis=1)
-        sin_angle = np.linalg.norm(np.cross(ref, axis), axis=1) / np.where(ref_norm > 0, ref_norm, 1)
+        sin_angle = (np.linalg.norm(np.cross(ref, axis), axis=1)
+                     / np.where(ref_norm > 0, ref_norm, 1))
         bad = np.flatnonzero((ref_norm == 0) | (sin_angle < 1e-6))
         if bad.size:
             raise FEModelError(
@@ -243,7 +249,7 @@ class FEModel:
         self.groups.append(group)
         return group
 
-    def add_trusses(self, name: str, connectivity, section: TrussSection,
+    def add_trusses(self, name: str, connectivity: ArrayLike, section: TrussSection,
                     material: Material) -> ElementGroup:
         """Add a group of axial bars (node pairs), e.g. suspenders."""
         if not isinstance(section, TrussSection):
@@ -256,7 +262,7 @@ class FEModel:
         self.groups.append(group)
         return group
 
-    def add_shells(self, name: str, connectivity, section: ShellSection,
+    def add_shells(self, name: str, connectivity: ArrayLike, section: ShellSection,
                    material: Material) -> ElementGroup:
         """Add a group of 4-node flat shells (counter-clockwise node order seen from +normal)."""
         if not isinstance(section, ShellSection):
@@ -273,7 +279,8 @@ class FEModel:
         self.groups.append(group)
         return group
 
-    def add_point_masses(self, nodes, mass, rotary_inertia=None) -> None:
+    def add_point_masses(self, nodes: ArrayLike, mass: ArrayLike,
+                         rotary_inertia: ArrayLike | None = None) -> None:
         """Add lumped (non-structural) masses at nodes.
 
         Parameters
@@ -298,7 +305,7 @@ class FEModel:
         self._point_nodes.append(nodes)
         self._point_mass.append(values)
 
-    def fix(self, nodes, dofs="fixed") -> None:
+    def fix(self, nodes: ArrayLike, dofs: str | Sequence[str] = "fixed") -> None:
         """Support DOFs at nodes.
 
         Parameters
@@ -312,14 +319,17 @@ class FEModel:
         bad = nodes[(nodes < 0) | (nodes >= self.n_nodes)]
         if bad.size:
             raise FEModelError(f"support refers to missing node {int(bad[0])}")
-        local = list(dof_local_indices(dofs))
+        local = np.array(dof_local_indices(dofs), dtype=np.int64)
         self._fixed[np.ix_(nodes, local)] = True
 
     # ------------------------------------------------------------ assembly
-    def _element_matrices(self, group: ElementGroup, lumped: bool):
+    def _element_matrices(self, group: ElementGroup,
+                          lumped: bool) -> tuple[np.ndarray, np.ndarray]:
         xyz = self.nodes[group.connectivity]
-        mat, sec = group.material, group.section
+        mat = group.material
+        sec: Any = group.section  # the section class matching group.kind
         if group.kind == "beam":
+            assert group.ref_vector is not None  # add_beams always sets it
             return beam_matrices(
                 xyz, group.ref_vector, mat.E, mat.G, mat.density, sec.area, sec.Iy, sec.Iz,
                 sec.J, shear_area_y=sec.shear_area_y, shear_area_z=sec.shear_area_z,
@@ -369,7 +379,7 @@ class FEModel:
         ones[0::DOF_PER_NODE] = 1.0
         return float(ones @ (M @ ones))
 
-    def describe_dofs(self, global_dofs) -> str:
+    def describe_dofs(self, global_dofs: Iterable[Any]) -> str:
         """Human-readable 'node 3 uz, node 4 rx' for a list of global DOF numbers."""
         parts = [f"node {int(d) // DOF_PER_NODE} {DOF_NAMES[int(d) % DOF_PER_NODE]}"
                  for d in global_dofs]

@@ -52,7 +52,7 @@ class Material:
         return self.E / (2.0 * (1.0 + self.nu))
 
     @classmethod
-    def from_E_G(cls, E: float, G: float, density: float, name: str = "material") -> "Material":
+    def from_E_G(cls, E: float, G: float, density: float, name: str = "material") -> Material:
         """Build from Young's and shear moduli [Pa] (nu = E / (2 G) - 1)."""
         _require_positive(f"Material {name!r}", E=E, G=G)
         return cls(E=E, nu=E / (2.0 * G) - 1.0, density=density, name=name)

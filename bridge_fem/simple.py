@@ -16,6 +16,7 @@ longitudinal restraint at the first support only (a fixed and free-sliding beari
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,7 +60,7 @@ class BeamBridge:
         return float(self.support_x[-1] - self.support_x[0])
 
 
-def continuous_beam(span_lengths, elements_per_span: int = 20,
+def continuous_beam(span_lengths: Sequence[float], elements_per_span: int = 20,
                     section: BeamSection = YANG_YAU_SECTION,
                     material: Material = YANG_YAU_MATERIAL,
                     rotary_inertia: bool = False) -> BeamBridge:

@@ -11,6 +11,7 @@ import scipy.sparse.linalg as spla
 
 from bridge_fem.assembly import DOF_PER_NODE
 from bridge_fem.errors import FEModelError
+from bridge_fem.model import FEModel
 
 #: Modes below this frequency [Hz] are treated as zero-energy mechanisms. No bridge has a
 #: real mode this slow; numerical mechanisms come out orders of magnitude lower still.
@@ -30,7 +31,7 @@ def deterministic_start(n: int) -> np.ndarray:
     return np.random.default_rng(20260101).standard_normal(n)
 
 
-def _describe_mode(model, free: np.ndarray, vector: np.ndarray, n_show: int = 6) -> str:
+def _describe_mode(model: FEModel, free: np.ndarray, vector: np.ndarray, n_show: int = 6) -> str:
     amplitude = np.abs(vector)
     order = np.argsort(-amplitude)
     big = order[amplitude[order] >= 0.1 * amplitude[order[0]]]
@@ -40,7 +41,7 @@ def _describe_mode(model, free: np.ndarray, vector: np.ndarray, n_show: int = 6)
     return f"{dofs}{more} ({nodes.size} node(s))"
 
 
-def check_zero_stiffness(model, K_ff: sp.spmatrix, free: np.ndarray) -> None:
+def check_zero_stiffness(model: FEModel, K_ff: sp.spmatrix, free: np.ndarray) -> None:
     """Raise if a free DOF has no stiffness at all (e.g. the rotations of a truss-only node)."""
     diag = np.abs(K_ff.diagonal())
     bad = np.flatnonzero(diag <= 1e-14 * diag.max())
@@ -50,7 +51,8 @@ def check_zero_stiffness(model, K_ff: sp.spmatrix, free: np.ndarray) -> None:
             f"{model.describe_dofs(free[bad[:6]])}; support them or connect an element")
 
 
-def lowest_eigenpairs(K_ff, M_ff, n_modes: int):
+def lowest_eigenpairs(K_ff: sp.spmatrix, M_ff: sp.spmatrix,
+                      n_modes: int) -> tuple[np.ndarray, np.ndarray]:
     """Lowest ``n_modes`` eigenpairs of K φ = ω² M φ by shift-invert Lanczos.
 
     Returns eigenvalues ω² [rad²/s²] ascending and M-normalised vectors (columns).
@@ -75,7 +77,8 @@ def lowest_eigenpairs(K_ff, M_ff, n_modes: int):
     return values, vectors
 
 
-def check_mechanisms(model, values: np.ndarray, vectors: np.ndarray, free: np.ndarray) -> None:
+def check_mechanisms(model: FEModel, values: np.ndarray, vectors: np.ndarray,
+                     free: np.ndarray) -> None:
     """Raise :class:`FEModelError` if any eigenvalue is a zero-energy mode."""
     limit = (2.0 * np.pi * MECHANISM_FREQUENCY_HZ) ** 2
     bad = np.flatnonzero(values < limit)
@@ -86,7 +89,7 @@ def check_mechanisms(model, values: np.ndarray, vectors: np.ndarray, free: np.nd
             f"{MECHANISM_FREQUENCY_HZ} Hz); the first moves {where}; add supports")
 
 
-def solve_static(model, load: np.ndarray, check_mechanism: bool = True) -> np.ndarray:
+def solve_static(model: FEModel, load: np.ndarray, check_mechanism: bool = True) -> np.ndarray:
     """Linear static displacements u (all DOFs, zeros at supports) under nodal loads.
 
     Parameters

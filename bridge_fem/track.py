@@ -1,5 +1,7 @@
 r"""Rail lines on the deck: bridge DOFs → rail displacement at moving contact points.
 
+(Over 600 lines: the interpolation is derived in this docstring, next to its code.)
+
 A :class:`RailLine` is the ordered chain of FE nodes under one rail (the deck mesh lines
 of the bridge generators pass exactly under each rail). For an array of contact positions
 ``x`` it returns the sparse rows that map the bridge DOF vector ``u`` (6 per node,
@@ -140,7 +142,7 @@ def _node_slope_weights(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     weights = np.zeros((n, 3))
     # L_m'(x) = sum_{l != m} 1/(x_m - x_l) * prod_{q != m, l} (x - x_q)/(x_m - x_q)
     for m in range(3):
-        for l in range(3):
+        for l in range(3):  # noqa: E741 (the index of the formula above)
             if l == m:
                 continue
             (q,) = {0, 1, 2} - {m, l}
@@ -250,7 +252,7 @@ class RailLine:
     # ------------------------------------------------------------ construction
     @classmethod
     def from_nodes(cls, model, nodes, rail_height: float = 0.0,
-                   tolerance: float = RAIL_TOLERANCE, name: str = "rail") -> "RailLine":
+                   tolerance: float = RAIL_TOLERANCE, name: str = "rail") -> RailLine:
         """Rail line through the given nodes of a model.
 
         Parameters
@@ -554,22 +556,28 @@ class ModalRailTable:
     coefficients: np.ndarray
 
     @classmethod
-    def from_modes(cls, rail: RailLine, modes) -> "ModalRailTable":
+    def from_modes(cls, rail: RailLine, modes) -> ModalRailTable:
         """Table from a rail and mode shapes.
 
         Parameters
         ----------
         rail : RailLine
-        modes : ModalBridge or (n_dof, n_modes) array
-            Mode shapes Φ in the model's full DOF numbering.
+        modes : ModalBridge, (n_dof, n_modes) array or sparse matrix
+            Mode shapes Φ in the model's full DOF numbering, or any basis of the bridge
+            DOFs (the rail DOFs of a full FE model: a sparse selection matrix).
         """
-        phi = np.asarray(getattr(modes, "phi", modes), dtype=float)
+        phi = getattr(modes, "phi", modes)
+        if not sp.issparse(phi):
+            phi = np.asarray(phi, dtype=float)
         if phi.ndim != 2 or phi.shape[0] != rail.n_dof:
             raise FEModelError(f"rail {rail.name!r}: mode shapes must have shape "
                                f"({rail.n_dof}, n_modes), got {phi.shape}")
         n = rail.n_nodes
         vert, lat = rail.nodal_matrices()
-        nodal = np.concatenate([vert @ phi, lat @ phi], axis=1)     # (2 n, 2 m)
+        if sp.issparse(phi):        # a sparse basis (e.g. the rail DOFs of a full FE model)
+            nodal = sp.hstack([vert @ phi, lat @ phi]).toarray()
+        else:
+            nodal = np.concatenate([vert @ phi, lat @ phi], axis=1)  # (2 n, 2 m)
         f, df = nodal[:n], nodal[n:]
         ell = np.diff(rail.x)[:, None]
         fi, fj, dfi, dfj = f[:-1], f[1:], df[:-1], df[1:]

@@ -1,4 +1,83 @@
-"""vbi_exudyn: vehicles, trains, excitation, the Exudyn and condensed VBI solvers, CLI."""
-from vbi_exudyn.errors import InputError
+"""vbi_exudyn: 3D train–bridge interaction (vehicles, track, loads, two solvers, studies).
 
-__all__ = ["InputError"]
+The front door: the main API by name, imported lazily (PEP 562) so that ``import
+vbi_exudyn`` stays cheap and the lower layers, which import ``vbi_exudyn.errors``, never
+pull in the higher ones::
+
+    import vbi_exudyn as vbi
+
+    scenario = vbi.load_scenario("scenarios/paper_fig3_single.toml")
+    problem = vbi.build_problem(scenario)
+    result = vbi.solve(problem, "condensed", options=scenario.solver_options("condensed"))
+    vbi.write_run_outputs("results/single", scenario, result)
+    print(vbi.safety_summary(result)["offload_factor"])
+
+Layers (each imports only those before it): ``bridge_fem`` → ``_util`` / ``io`` →
+``track`` → ``vehicles`` → ``loads`` → ``problem`` → ``results`` → ``solvers`` → ``viz``
+→ ``studies`` → ``cli``.
+"""
+from __future__ import annotations
+
+from importlib import import_module
+from typing import TYPE_CHECKING, Any
+
+from vbi_exudyn.errors import InputError, SolverError
+
+#: public name -> module that defines it
+_LAZY = {
+    "Scenario": "vbi_exudyn.studies.schema",
+    "load_scenario": "vbi_exudyn.studies.schema",
+    "parse_scenario": "vbi_exudyn.studies.schema",
+    "build_problem": "vbi_exudyn.studies.build",
+    "run_scenario": "vbi_exudyn.studies.run",
+    "solve_scenario": "vbi_exudyn.studies.run",
+    "write_run_outputs": "vbi_exudyn.studies.outputs",
+    "VBIProblem": "vbi_exudyn.problem",
+    "arch_problem": "vbi_exudyn.problem",
+    "beam_problem": "vbi_exudyn.problem",
+    "solve": "vbi_exudyn.solvers",
+    "METHODS": "vbi_exudyn.solvers",
+    "SimulationResult": "vbi_exudyn.results.result",
+    "Diagnostics": "vbi_exudyn.results.result",
+    "read_result": "vbi_exudyn.results.file",
+    "write_result": "vbi_exudyn.results.file",
+    "safety_summary": "vbi_exudyn.results.safety",
+    "contact_events": "vbi_exudyn.results.safety",
+    "fig3": "vbi_exudyn.viz.plots",
+}
+
+__all__ = [
+    "InputError", "SolverError",
+    "Scenario", "load_scenario", "parse_scenario", "build_problem", "run_scenario",
+    "solve_scenario", "write_run_outputs",
+    "VBIProblem", "arch_problem", "beam_problem", "solve", "METHODS",
+    "SimulationResult", "Diagnostics", "read_result", "write_result",
+    "safety_summary", "contact_events", "fig3",
+]
+
+if TYPE_CHECKING:  # the same names for type checkers and IDEs
+    from vbi_exudyn.problem import VBIProblem, arch_problem, beam_problem
+    from vbi_exudyn.results.file import read_result, write_result
+    from vbi_exudyn.results.result import Diagnostics, SimulationResult
+    from vbi_exudyn.results.safety import contact_events, safety_summary
+    from vbi_exudyn.solvers import METHODS, solve
+    from vbi_exudyn.studies.build import build_problem
+    from vbi_exudyn.studies.outputs import write_run_outputs
+    from vbi_exudyn.studies.run import run_scenario, solve_scenario
+    from vbi_exudyn.studies.schema import Scenario, load_scenario, parse_scenario
+    from vbi_exudyn.viz.plots import fig3
+
+
+def __getattr__(name: str) -> Any:
+    """Import the module of a public name on first use (PEP 562)."""
+    try:
+        module = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'vbi_exudyn' has no attribute {name!r}") from None
+    value = getattr(import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

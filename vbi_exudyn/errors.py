@@ -1,4 +1,10 @@
-"""Input errors of vbi_exudyn: one-line messages naming the file, the key and the fault."""
+"""The exception family of vbi_exudyn: bad input and failed numerics.
+
+``InputError``  bad user input (data file, scenario, argument); the CLI prints its
+                one-line message and exits with status 2.
+``SolverError`` the numerics failed (Newton did not converge, a singular system, a
+                non-finite state); the CLI prints it and exits with status 1.
+"""
 
 
 class InputError(ValueError):
@@ -8,3 +14,8 @@ class InputError(ValueError):
     file is involved, else ``"<argument>: <what is wrong>"``. The CLI prints it and exits
     with status 2.
     """
+
+
+class SolverError(RuntimeError):
+    """A solver could not complete a run (no convergence, singular system, non-finite
+    state); the message names the solver, the time step and what failed."""

@@ -1,9 +1,11 @@
 """`VBIProblem`: everything both VBI solvers need, validated once at construction.
 
-A problem is a pure description — no solver state. The Exudyn engine
-(:mod:`vbi_exudyn.exudyn_solver`) and the condensed direct solver
-(:mod:`vbi_exudyn.condensed`) consume the same object, so a cross-check compares solvers,
-never inputs.
+A problem is a pure description: physics and the time step, no solver state and no
+numerical knobs (those are solver options, :func:`vbi_exudyn.solvers.solve`). Every
+solver consumes the same object, so a cross-check compares solvers, never inputs. The
+train enters through its vehicle models (:attr:`VBIProblem.vehicle_models`) and the
+contacts through one :class:`~vbi_exudyn.track.layout.ContactLayout`
+(:meth:`VBIProblem.contact_layout`).
 
 Kinematics and conventions (DESIGN.md)
 --------------------------------------
@@ -29,44 +31,38 @@ Kinematics and conventions (DESIGN.md)
   the deck): without it a deck whose rail nodes at the ends are not supported (the arch's
   end crossbeam) makes the rail height jump where a wheel enters or leaves the bridge, and
   the slope jumps on any deflected span, which a rigid contact can only follow with an
-  impulse. The default 0 keeps the rows as they are.
+  impulse. The default is :data:`vbi_exudyn.defaults.RAIL_TRANSITION_M` (3 m), as in a
+  scenario file; 0 keeps the rows as they are.
 * Vehicle DOFs are measured from the reference configuration (springs unstressed, rails
   level and undeformed); gravity acts as a load ``−m g`` on every z DOF.
 * The run ends when the last axle leaves the bridge, plus ``tail_time``.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable, Union
+from functools import cached_property
+from typing import Any
 
 import numpy as np
 
 from bridge_fem.modal import ModalBridge
-from bridge_fem.track import ModalRailTable, RailLine
+from bridge_fem.model import FEModel
+from bridge_fem.track import ModalRailRows, ModalRailTable, RailLine, rail_lines
+from vbi_exudyn._util.checks import check_number
+from vbi_exudyn.defaults import RAIL_TRANSITION_M
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.irregularity import TrackIrregularity, no_irregularity
-from vbi_exudyn.train import AxleLoads, Train
-from vbi_exudyn.vehicle import GRAVITY, SprungMassParameters, VehicleParameters
+from vbi_exudyn.track.irregularity import TrackIrregularity, no_irregularity
+from vbi_exudyn.track.layout import ContactLayout, windowed_rows
+from vbi_exudyn.vehicles.dofs import GRAVITY
+from vbi_exudyn.vehicles.models import VehicleModel, check_models
+from vbi_exudyn.vehicles.trains import AnyTrain, AxleLoads, SprungMassTrain, Train
 
+__all__ = ["VBIProblem", "BridgeTrack", "BridgePoint", "ExternalLoads", "AnyTrain",
+           "SprungMassTrain", "arch_problem", "beam_problem", "BRIDGE_DOFS"]
 
-def _positive(value, name: str) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: must be a number, got {value!r}") from None
-    if not (np.isfinite(value) and value > 0):
-        raise InputError(f"{name}: must be > 0, got {value!r}")
-    return value
-
-
-def _nonnegative(value, name: str) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: must be a number, got {value!r}") from None
-    if not (np.isfinite(value) and value >= 0):
-        raise InputError(f"{name}: must be >= 0, got {value!r}")
-    return value
+#: Local DOF order of a bridge node (6 per node).
+BRIDGE_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,7 +83,8 @@ class BridgeTrack:
     right_table: ModalRailTable
 
     @classmethod
-    def from_rails(cls, left: RailLine, right: RailLine, bridge: ModalBridge) -> "BridgeTrack":
+    def from_rails(cls, left: RailLine, right: RailLine,
+                   bridge: ModalBridge) -> BridgeTrack:
         """Build the modal tables of both rails for ``bridge``."""
         return cls(left, right, ModalRailTable.from_modes(left, bridge),
                    ModalRailTable.from_modes(right, bridge))
@@ -101,40 +98,6 @@ class BridgeTrack:
     def x_end(self) -> float:
         """Bridge end along the track [m] (the rails' last node)."""
         return float(max(self.left.x_end, self.right.x_end))
-
-
-@dataclass(frozen=True)
-class SprungMassTrain:
-    """Benchmark vehicles: sprung masses (1 or 2 DOF) with one contact point each.
-
-    Attributes
-    ----------
-    vehicles : tuple of SprungMassParameters
-    offsets : tuple of float
-        Contact point of each vehicle behind the train front [m] (first = 0 usually).
-    """
-
-    vehicles: tuple
-    offsets: tuple
-
-    def __post_init__(self) -> None:
-        if not self.vehicles or len(self.vehicles) != len(self.offsets):
-            raise InputError("SprungMassTrain: give one offset per vehicle (at least one)")
-        for i, v in enumerate(self.vehicles):
-            if not isinstance(v, SprungMassParameters):
-                raise InputError(f"SprungMassTrain.vehicles[{i}]: must be SprungMassParameters")
-
-    @property
-    def n_vehicles(self) -> int:
-        return len(self.vehicles)
-
-    @property
-    def axle_offsets(self) -> np.ndarray:
-        """(n_vehicles, 1) contact points behind the train front [m]."""
-        return np.asarray(self.offsets, dtype=float)[:, None]
-
-
-AnyTrain = Union[Train, SprungMassTrain, AxleLoads]
 
 
 @dataclass(frozen=True)
@@ -156,52 +119,6 @@ class BridgePoint:
 
 
 @dataclass(frozen=True)
-class IntegratorSettings:
-    """Time-integration settings.
-
-    Attributes
-    ----------
-    spectral_radius : float
-        Generalized-α spectral radius at infinite frequency ρ∞ (Exudyn solver), in [0, 1].
-    newmark_beta, newmark_gamma : float
-        Newmark parameters of the condensed solver (default average acceleration).
-    newton_tolerance : float
-        Relative Newton tolerance (Exudyn).
-    baumgarte_alpha, baumgarte_beta : float
-        Baumgarte stabilisation of the condensed solver's position drift [1/s]
-        (0 = off, the default): ``g̈ + 2 α ġ + β² g = 0``.
-    constraint_projection : {'every_step', 'events', 'none'}
-        Condensed solver: re-seat positions and velocities on the contact constraints
-        after every step (default; the drift stays at round-off), only where contacts
-        enter or leave the bridge, or never (the pure acceleration-level scheme). See
-        :mod:`vbi_exudyn.condensed`. Ignored by the Exudyn solver.
-    """
-
-    spectral_radius: float = 0.9
-    newmark_beta: float = 0.25
-    newmark_gamma: float = 0.5
-    newton_tolerance: float = 1e-10
-    baumgarte_alpha: float = 0.0
-    baumgarte_beta: float = 0.0
-    constraint_projection: str = "every_step"
-
-    def __post_init__(self) -> None:
-        if not 0.0 <= self.spectral_radius <= 1.0:
-            raise InputError(f"integrator.spectral_radius: must lie in [0, 1], "
-                             f"got {self.spectral_radius!r}")
-        if not (self.newmark_gamma >= 0.5 and self.newmark_beta >= 0.25 *
-                (self.newmark_gamma + 0.5) ** 2 - 1e-15):
-            raise InputError("integrator.newmark_beta/gamma: not unconditionally stable "
-                             "(need gamma >= 1/2, beta >= (gamma + 1/2)^2 / 4)")
-        _positive(self.newton_tolerance, "integrator.newton_tolerance")
-        _nonnegative(self.baumgarte_alpha, "integrator.baumgarte_alpha")
-        _nonnegative(self.baumgarte_beta, "integrator.baumgarte_beta")
-        if self.constraint_projection not in ("every_step", "events", "none"):
-            raise InputError("integrator.constraint_projection: must be 'every_step', "
-                             f"'events' or 'none', got {self.constraint_projection!r}")
-
-
-@dataclass(frozen=True)
 class ExternalLoads:
     """Time-dependent external loads, applied identically by both solvers.
 
@@ -215,8 +132,8 @@ class ExternalLoads:
         N m] (e.g. wind on the car bodies), in addition to gravity.
     """
 
-    bridge_modal_force: Callable | None = None
-    vehicle_force: Callable | None = None
+    bridge_modal_force: Callable[[float], np.ndarray] | None = None
+    vehicle_force: Callable[[float], np.ndarray] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -246,7 +163,6 @@ class VBIProblem:
         Free vibration after the last axle leaves the bridge [s].
     bridge_points : tuple of BridgePoint
         Output points (displacement and acceleration histories).
-    integrator : IntegratorSettings
     external_loads : ExternalLoads
     fe_model : FEModel or None
         The full FE model behind ``bridge`` (for full-FE verification runs).
@@ -254,7 +170,11 @@ class VBIProblem:
         Provenance recorded in results.
     rail_transition_length : float
         Length L_t [m] of the C2 rail transition at each bridge end (module docstring),
-        >= 0, at most half the bridge length; 0 (default) = no transition.
+        >= 0, at most half the bridge length; 0 = no transition; default
+        :data:`vbi_exudyn.defaults.RAIL_TRANSITION_M` (as in a scenario file).
+
+    Numerical settings (time-integration parameters, tolerances) are not part of the
+    problem: they are options of the solver (:func:`vbi_exudyn.solvers.solve`).
     """
 
     bridge: ModalBridge
@@ -266,13 +186,12 @@ class VBIProblem:
     irregularity: TrackIrregularity = field(default_factory=no_irregularity)
     gravity: float = GRAVITY
     tail_time: float = 0.0
-    bridge_points: tuple = ()
-    integrator: IntegratorSettings = field(default_factory=IntegratorSettings)
+    bridge_points: tuple[BridgePoint, ...] = ()
     external_loads: ExternalLoads = field(default_factory=ExternalLoads)
-    fe_model: object = None
+    fe_model: FEModel | None = None
     scenario_text: str = ""
     seed: int | None = None
-    rail_transition_length: float = 0.0
+    rail_transition_length: float = RAIL_TRANSITION_M
 
     def __post_init__(self) -> None:
         if not isinstance(self.bridge, ModalBridge):
@@ -285,13 +204,16 @@ class VBIProblem:
             if table.coefficients.shape[-1] != 2 * self.bridge.n_modes:
                 raise InputError("track: modal tables were built for a different number of "
                                  "modes than bridge")
-        object.__setattr__(self, "speed", _positive(self.speed, "speed"))
-        object.__setattr__(self, "dt", _positive(self.dt, "dt"))
-        object.__setattr__(self, "run_in", _nonnegative(self.run_in, "run_in"))
-        object.__setattr__(self, "gravity", _positive(self.gravity, "gravity"))
-        object.__setattr__(self, "tail_time", _nonnegative(self.tail_time, "tail_time"))
-        object.__setattr__(self, "rail_transition_length",
-                           _nonnegative(self.rail_transition_length, "rail_transition_length"))
+        for name, rule in (("speed", "positive"), ("dt", "positive"), ("run_in", "nonnegative"),
+                           ("gravity", "positive"), ("tail_time", "nonnegative"),
+                           ("rail_transition_length", "nonnegative")):
+            value = getattr(self, name)
+            if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(
+                    value, bool):
+                value = float(value)
+            object.__setattr__(self, name, check_number(value, rule, name))
+        object.__setattr__(self, "bridge_points", tuple(self.bridge_points))
+        check_models(self.vehicle_models)
         if 2.0 * self.rail_transition_length > self.track.x_end - self.track.x_start:
             raise InputError(f"rail_transition_length: {self.rail_transition_length} m is "
                              f"more than half the bridge length")
@@ -310,14 +232,12 @@ class VBIProblem:
                              f"travel x = {x_lo:.1f}..{x_hi:.1f} m")
 
     # ----------------------------------------------------------------- geometry
-    @property
-    def kind(self) -> str:
-        """'vehicles' (31-DOF), 'sprung_mass' or 'moving_forces'."""
-        if isinstance(self.train, Train):
-            return "vehicles"
-        if isinstance(self.train, SprungMassTrain):
-            return "sprung_mass"
-        return "moving_forces"
+    @cached_property
+    def vehicle_models(self) -> tuple[VehicleModel, ...]:
+        """One :class:`~vbi_exudyn.vehicles.models.VehicleModel` per vehicle (per axle for
+        moving forces), front to rear."""
+        models: tuple[VehicleModel, ...] = tuple(self.train.vehicle_models())
+        return models
 
     @property
     def axle_offsets(self) -> np.ndarray:
@@ -325,21 +245,18 @@ class VBIProblem:
 
         Moving forces are one 'vehicle' per axle: shape (n_axles, 1).
         """
-        if isinstance(self.train, AxleLoads):
-            offsets = np.asarray(self.train.positions, dtype=float)
-            return (offsets - offsets[0])[:, None]
         offsets = np.asarray(self.train.axle_offsets, dtype=float)
-        return offsets - offsets.min()
+        return np.asarray(offsets - offsets.min())
 
     @property
     def n_vehicles(self) -> int:
         return int(self.axle_offsets.shape[0])
 
-    def contact_x(self, t) -> np.ndarray:
+    def contact_x(self, t: float | np.ndarray) -> np.ndarray:
         """Positions of every contact point at time(s) t [m], shape t.shape + (n_veh, n_ax)."""
         t = np.asarray(t, dtype=float)
         x_first = self.track.x_start - self.run_in + self.speed * t
-        return x_first[..., None, None] - self.axle_offsets
+        return np.asarray(x_first[..., None, None] - self.axle_offsets)
 
     @property
     def train_length(self) -> float:
@@ -368,7 +285,7 @@ class VBIProblem:
         x1 = self.contact_x(self.n_steps * self.dt)
         return float(x0.min()), float(x1.max())
 
-    def rail_window(self, x) -> np.ndarray:
+    def rail_window(self, x: float | np.ndarray) -> np.ndarray:
         """Rail transition window s(x) and its x-derivatives (module docstring).
 
         Parameters
@@ -401,12 +318,14 @@ class VBIProblem:
                           0.0)
         return out
 
-    def rail_rows(self, x, side: str = "right"):
+    def rail_rows(self, x: float | np.ndarray,
+                  side: str = "right") -> tuple[ModalRailRows, ModalRailRows]:
         """Modal rail rows of both rails at positions x, with the rail transition applied.
 
         Equal to ``track.left_table.evaluate(x, side)`` (and right) when
         ``rail_transition_length`` is 0; otherwise each row f becomes s f, its slope
-        s' f + s f', its curvature s'' f + 2 s' f' + s f''.
+        s' f + s f', its curvature s'' f + 2 s' f' + s f''
+        (:func:`vbi_exudyn.track.layout.windowed_rows`).
 
         Parameters
         ----------
@@ -419,46 +338,50 @@ class VBIProblem:
         -------
         left, right : bridge_fem.track.ModalRailRows
         """
-        from bridge_fem.track import ModalRailRows
-
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        s0, s1, s2 = (w[:, None] for w in self.rail_window(x))
+        window = self.rail_window(x) if self.rail_transition_length > 0.0 else None
         out = []
         for table in (self.track.left_table, self.track.right_table):
             on, rows = table.stacked(x, side)
-            if self.rail_transition_length > 0.0:
-                f, f1, f2 = rows[:, 0], rows[:, 1], rows[:, 2]
-                rows = np.stack([s0 * f, s1 * f + s0 * f1, s2 * f + 2.0 * s1 * f1 + s0 * f2],
-                                axis=1)
+            if window is not None:
+                rows = windowed_rows(rows.transpose(1, 0, 2), window).transpose(1, 0, 2)
             m = table.n_modes
             out.append(ModalRailRows(x, on, rows[:, 0, :m], rows[:, 1, :m], rows[:, 2, :m],
                                      rows[:, 0, m:], rows[:, 1, m:], rows[:, 2, m:]))
         return out[0], out[1]
 
+    def contact_layout(self, left_table: ModalRailTable | None = None,
+                       right_table: ModalRailTable | None = None) -> ContactLayout:
+        """The contact rows of the train (:class:`~vbi_exudyn.track.layout.ContactLayout`),
+        with rail rows in the modal basis of ``track`` or, for a full-FE solver, in the
+        basis of the given rail tables."""
+        window = self.rail_window if self.rail_transition_length > 0.0 else None
+        x_first = self.track.x_start - self.run_in
+
+        def irregularity(x: np.ndarray) -> np.ndarray:
+            return self.irregularity.evaluate(x).derivatives
+
+        return ContactLayout(
+            self.vehicle_models[0].contact, self.n_vehicles, self.axle_offsets,
+            lambda t: x_first + self.speed * t, self.speed,
+            left_table or self.track.left_table, right_table or self.track.right_table,
+            (self.track.x_start, self.track.x_end), window, irregularity)
+
     def static_wheel_loads(self) -> np.ndarray:
-        """Static contact force of every contact point on rigid rails [N]:
-        (n_vehicles, 4, 2) left/right wheels for 31-DOF vehicles, (n, 1, 1) otherwise."""
-        from vbi_exudyn.vehicle import static_equilibrium
-
-        if isinstance(self.train, Train):
-            return np.array([static_equilibrium(v, self.gravity).wheel_loads
-                             for v in self.train.vehicles])
-        if isinstance(self.train, SprungMassTrain):
-            return np.array([[[v.static_contact_force(self.gravity)]]
-                             for v in self.train.vehicles])
-        return np.asarray(self.train.loads, dtype=float)[:, None, None]
+        """Static normal force of every wheel on rigid level rails [N], shape
+        (n_vehicles, n_axles, 2) (left, right; a single contact point repeats its force)."""
+        return np.array([m.static_wheel_loads(self.gravity) for m in self.vehicle_models])
 
 
-def arch_problem(bridge, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
-                 track: int = 0, **options) -> VBIProblem:
+def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
+                 track: int = 0, **options: Any) -> VBIProblem:
     """A problem on the arch bridge (:class:`bridge_fem.arch.ArchBridge`), loaded track
     ``track``, with the default output points: the deck centre at midspan (uz, uy) and
     the midspan node under each rail of the loaded track (uz, uy).
 
-    ``options`` are passed to :class:`VBIProblem` (run_in, irregularity, ...).
+    ``options`` are passed to :class:`VBIProblem` (run_in, irregularity, ...); their
+    defaults are those of a scenario file (:mod:`vbi_exudyn.defaults`).
     """
-    from bridge_fem.track import rail_lines
-
     if not 0 <= track < len(bridge.rail_y):
         raise InputError(f"track: must be in 0..{len(bridge.rail_y) - 1}, got {track!r}")
     y_left, y_right = bridge.rail_y[track]
@@ -476,12 +399,11 @@ def arch_problem(bridge, modal: ModalBridge, train: AnyTrain, speed: float, dt: 
                       train=train, speed=speed, dt=dt, **options)
 
 
-def beam_problem(beam, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
-                 **options) -> VBIProblem:
+def beam_problem(beam: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
+                 **options: Any) -> VBIProblem:
     """A problem on a beam bridge (:class:`bridge_fem.simple.BeamBridge`): both rails are
-    the beam line; output points: midspan uz and uy of the first span."""
-    from bridge_fem.track import RailLine
-
+    the beam line; output points: midspan uz and uy of the first span. ``options`` as
+    for :func:`arch_problem`."""
     line = RailLine.from_nodes(beam.model, beam.deck_nodes, name="beam")
     x = beam.model.nodes[beam.deck_nodes, 0]
     first_span_mid = 0.5 * (beam.support_x[0] + beam.support_x[1])

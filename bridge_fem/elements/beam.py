@@ -93,6 +93,7 @@ over elements).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from bridge_fem.errors import FEModelError
 
@@ -109,7 +110,7 @@ _XZ_SIGN = np.array([1.0, -1.0, 1.0, -1.0])  # θy = -dw/dx
 def _as_xyz(xyz) -> np.ndarray:
     xyz = np.asarray(xyz, dtype=float)
     if xyz.ndim != 3 or xyz.shape[1:] != (2, 3):
-        raise ValueError(f"xyz must have shape (n_el, 2, 3), got {xyz.shape}")
+        raise FEModelError(f"xyz must have shape (n_el, 2, 3), got {xyz.shape}")
     return xyz
 
 
@@ -119,7 +120,8 @@ def _per_element(value, n_el: int, name: str) -> np.ndarray:
     try:
         return np.broadcast_to(arr, (n_el,)).astype(float)
     except ValueError:
-        raise ValueError(f"{name} must be a scalar or have shape ({n_el},), got {arr.shape}") from None
+        raise FEModelError(f"{name} must be a scalar or have shape ({n_el},), "
+                           f"got {arr.shape}") from None
 
 
 def _per_element_vector(value, n_el: int, name: str) -> np.ndarray:
@@ -130,7 +132,7 @@ def _per_element_vector(value, n_el: int, name: str) -> np.ndarray:
     try:
         return np.broadcast_to(arr, (n_el, 3)).astype(float)
     except ValueError:
-        raise ValueError(f"{name} must have shape (3,) or ({n_el}, 3), got {arr.shape}") from None
+        raise FEModelError(f"{name} must have shape (3,) or ({n_el}, 3), got {arr.shape}") from None
 
 
 def _shear_area(value, n_el: int, name: str) -> np.ndarray:
@@ -138,11 +140,13 @@ def _shear_area(value, n_el: int, name: str) -> np.ndarray:
     if value is None:
         return np.full(n_el, np.inf)
     arr = np.asarray(value, dtype=object)
-    arr = np.where(np.equal(arr, None), np.inf, arr).astype(float)
+    is_none = np.equal(arr, None)  # type: ignore[call-overload]  # object-array compare
+    arr = np.where(is_none, np.inf, arr).astype(float)
     arr = _per_element(arr, n_el, name)
     bad = np.flatnonzero(~(arr > 0.0))
     if bad.size:
-        raise FEModelError(f"beam element {bad[0]}: {name} must be > 0 (or None/inf), got {arr[bad[0]]!r}")
+        raise FEModelError(f"beam element {bad[0]}: {name} must be > 0 (or None/inf), "
+                           f"got {arr[bad[0]]!r}")
     return arr
 
 
@@ -227,7 +231,8 @@ def _place_plane(mat: np.ndarray, block: np.ndarray) -> None:
 
 
 class _Prepared:
-    """Geometry of a group (ends, local axes, lengths, offsets), shared by matrices and end forces."""
+    """Geometry of a group (ends, local axes, lengths, offsets), shared by the matrices and
+    the end forces."""
 
     def __init__(self, xyz, ref_vector, offset_i, offset_j):
         xyz = _as_xyz(xyz)
@@ -353,9 +358,12 @@ def beam_local_axes(xyz: np.ndarray, ref_vector: np.ndarray) -> np.ndarray:
     return np.stack([ex, ey, ez], axis=1)
 
 
-def beam_matrices(xyz, ref_vector, E, G, density, area, Iy, Iz, J,
-                  shear_area_y=None, shear_area_z=None, offset_i=None, offset_j=None,
-                  lumped=False, rotary_inertia=True):
+def beam_matrices(xyz: ArrayLike, ref_vector: ArrayLike, E: ArrayLike, G: ArrayLike,
+                  density: ArrayLike, area: ArrayLike, Iy: ArrayLike, Iz: ArrayLike,
+                  J: ArrayLike, shear_area_y: ArrayLike | None = None,
+                  shear_area_z: ArrayLike | None = None, offset_i: ArrayLike | None = None,
+                  offset_j: ArrayLike | None = None, lumped: bool = False,
+                  rotary_inertia: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Global stiffness and mass matrices of a group of 3D beams, each (n_el, 12, 12).
 
     Parameters
@@ -395,8 +403,11 @@ def beam_matrices(xyz, ref_vector, E, G, density, area, Iy, Iz, J,
     return P.to_global(k_loc), P.to_global(m_loc)
 
 
-def beam_end_forces(xyz, ref_vector, E, G, area, Iy, Iz, J, u,
-                    shear_area_y=None, shear_area_z=None, offset_i=None, offset_j=None):
+def beam_end_forces(xyz: ArrayLike, ref_vector: ArrayLike, E: ArrayLike, G: ArrayLike,
+                    area: ArrayLike, Iy: ArrayLike, Iz: ArrayLike, J: ArrayLike,
+                    u: ArrayLike, shear_area_y: ArrayLike | None = None,
+                    shear_area_z: ArrayLike | None = None, offset_i: ArrayLike | None = None,
+                    offset_j: ArrayLike | None = None) -> np.ndarray:
     """Element end forces in LOCAL axes at the beam ends, (n_el, 12).
 
     ``u`` is (n_el, 12): the global nodal displacements of each element (e.g.
@@ -409,6 +420,6 @@ def beam_end_forces(xyz, ref_vector, E, G, area, Iy, Iz, J, u,
     k_loc, _ = _local_stiffness(P, E, G, area, Iy, Iz, J, shear_area_y, shear_area_z)
     u = np.asarray(u, dtype=float)
     if u.shape != (P.n, 12):
-        raise ValueError(f"u must have shape ({P.n}, 12), got {u.shape}")
+        raise FEModelError(f"u must have shape ({P.n}, 12), got {u.shape}")
     u_loc = np.einsum("nij,nj->ni", P.global_to_local(), u)
     return np.einsum("nij,nj->ni", k_loc, u_loc)

@@ -131,6 +131,7 @@ distorted meshes, Cook's membrane, and a free deck without zero-energy drilling 
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from bridge_fem.errors import FEModelError
 
@@ -239,7 +240,7 @@ def _props(n_el: int, **values):
     return out
 
 
-def shell_local_axes(xyz):
+def shell_local_axes(xyz: ArrayLike) -> np.ndarray:
     """Rotation matrices (n_el, 3, 3) whose ROWS are the local e1, e2, n unit vectors.
 
     See the module docstring for the construction (mean-plane normal from the diagonals,
@@ -338,7 +339,8 @@ def _bending_shear(xy, t, e, nu, g):
     return 0.5 * (k + np.swapaxes(k, 1, 2))
 
 
-def shell_matrices(xyz, thickness, E, nu, density):
+def shell_matrices(xyz: ArrayLike, thickness: ArrayLike, E: ArrayLike, nu: ArrayLike,
+                   density: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Global stiffness and consistent mass matrices of 4-node flat shells.
 
     Parameters
@@ -369,9 +371,9 @@ def shell_matrices(xyz, thickness, E, nu, density):
     """
     rot, xy, h = _geometry(xyz)
     n_el = xy.shape[0]
-    t, e, nu, rho = _props(n_el, thickness=thickness, E=E, nu=nu, density=density)
+    t, e, pr, rho = _props(n_el, thickness=thickness, E=E, nu=nu, density=density)
     checks = (("thickness", t, t > 0.0, "> 0"), ("E", e, e > 0.0, "> 0"),
-              ("nu", nu, (nu > -1.0) & (nu < 0.5), "in (-1, 0.5)"),
+              ("nu", pr, (pr > -1.0) & (pr < 0.5), "in (-1, 0.5)"),
               ("density", rho, rho >= 0.0, ">= 0"))
     for name, arr, ok, rule in checks:
         if not np.all(ok):
@@ -381,11 +383,11 @@ def shell_matrices(xyz, thickness, E, nu, density):
     _, _, det0, inv0, _ = _jacobian(xy, 0.0, 0.0)
     dets = np.stack([_jacobian(xy, xi, eta)[2] for xi, eta in _GAUSS], axis=1)
 
-    g = e / (2.0 * (1.0 + nu))
+    g = e / (2.0 * (1.0 + pr))
     kl = np.zeros((n_el, 24, 24))
     kl[:, _MEM[:, None], _MEM[None, :]] = _membrane_drilling(
-        xy, (det0, inv0), t, e, nu, DRILLING_PENALTY * g)
-    kl[:, _BEN[:, None], _BEN[None, :]] = _bending_shear(xy, t, e, nu, g)
+        xy, (det0, inv0), t, e, pr, DRILLING_PENALTY * g)
+    kl[:, _BEN[:, None], _BEN[None, :]] = _bending_shear(xy, t, e, pr, g)
 
     # consistent mass: ρ t ∫NᵀN dA for translations, ρ t³/12 ∫NᵀN dA for all rotations
     nn = np.zeros((n_el, 4, 4))
@@ -405,7 +407,7 @@ def shell_matrices(xyz, thickness, E, nu, density):
     return 0.5 * (k + np.swapaxes(k, 1, 2)), 0.5 * (m + np.swapaxes(m, 1, 2))
 
 
-def shell_pressure_load(xyz, pressure):
+def shell_pressure_load(xyz: ArrayLike, pressure: ArrayLike) -> np.ndarray:
     """Consistent nodal load of a uniform pressure along the element normal.
 
     Parameters

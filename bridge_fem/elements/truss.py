@@ -32,19 +32,20 @@ Vectorised over the elements of a group.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from bridge_fem.elements.beam import _per_element
 from bridge_fem.errors import FEModelError
 
 
-def truss_axes(xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def truss_axes(xyz: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Unit axis vectors (n_el, 3) from node i to node j, and lengths (n_el,) [m].
 
-    Raises FEModelError (a ValueError) naming the first zero-length element.
+    Raises FEModelError naming a bad shape or the first zero-length element.
     """
     xyz = np.asarray(xyz, dtype=float)
     if xyz.ndim != 3 or xyz.shape[1:] != (2, 3):
-        raise ValueError(f"xyz must have shape (n_el, 2, 3), got {xyz.shape}")
+        raise FEModelError(f"xyz must have shape (n_el, 2, 3), got {xyz.shape}")
     axis = xyz[:, 1] - xyz[:, 0]
     length = np.linalg.norm(axis, axis=1)
     scale = 1.0 + np.max(np.abs(xyz), axis=(1, 2)) if xyz.shape[0] else np.ones(0)
@@ -55,7 +56,8 @@ def truss_axes(xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return axis / length[:, None], length
 
 
-def truss_matrices(xyz, E, area, density, lumped=False):
+def truss_matrices(xyz: ArrayLike, E: ArrayLike, area: ArrayLike, density: ArrayLike,
+                   lumped: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Global stiffness and mass matrices (n_el, 12, 12) in the 6-DOF-per-node layout.
 
     Parameters

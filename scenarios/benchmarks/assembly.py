@@ -15,8 +15,8 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from bridge_fem import BeamSection, Material, ShellSection
-from bridge_fem.model import FEModel
 from bridge_fem.modal import modal_analysis
+from bridge_fem.model import FEModel
 from bridge_fem.statics import reduce
 
 

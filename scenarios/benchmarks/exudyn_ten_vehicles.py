@@ -1,86 +1,80 @@
-"""Benchmark: the Exudyn engine on the paper's ten-vehicle case.
+"""Benchmark: the Exudyn engine on the paper's ten-vehicle case, as ``vbi run`` runs it.
 
-Ten Pioneer M vehicles at 300 km/h over the default arch bridge
-(``bridge_fem.arch.build_arch_bridge()``), German low-interference irregularity (3–150 m
-band, seed 20161, as scenarios/paper_fig3_ten.toml) with a 50 m run-in ramp, dt = 1 ms,
-every mode up to the cutoff (default 25 Hz, the cutoff recommended by
-scenarios/validation/mode_convergence.py), 3 m rail transition at the bridge ends. The
-run-in is as in the main job (``vbi_exudyn.scenario``): the whole train on the rigid
-approach, the ramp, and one second of settling. Prints the modes, steps, wall time of the
-time integration, simulated time and their ratio (target: at most 5 wall seconds per
-simulated second on the 2-core development machine), and with ``--timers`` Exudyn's
-computation-time breakdown.
+The problem is ``scenarios/paper_fig3_ten.toml`` (ten Pioneer M vehicles at 300 km/h over
+the default arch bridge, German low-interference irregularity 3–150 m, seed 20161, 50 m
+run-in ramp, dt = 1 ms, every mode up to 25 Hz, 3 m rail transition), loaded and built by
+the package (:func:`vbi_exudyn.load_scenario`, :func:`vbi_exudyn.build_problem`) and
+solved with the scenario's Exudyn options (:func:`vbi_exudyn.solve_scenario`). Overrides
+on the command line replace fields of the loaded scenario.
 
-    python scenarios/benchmarks/exudyn_ten_vehicles.py [--cutoff 25] [--timers]
+Prints the problem set-up time (bridge, modes — cached on disk after the first run —
+irregularity), the solver's diagnostics (wall time per phase, Newton iterations,
+factorisations), the simulated time, and the ratio wall / simulated (target: at most 5
+wall seconds per simulated second on the 2-core development machine); ``--timers`` also
+prints Exudyn's computation-time breakdown.
+
+    python scenarios/benchmarks/exudyn_ten_vehicles.py [--cutoff 25] [--vehicles 10]
+                                                       [--dt 0.001] [--timers]
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import time
+from pathlib import Path
 
-import numpy as np
+import vbi_exudyn as vbi
 
-from bridge_fem.arch import build_arch_bridge
-from vbi_exudyn.cache import cached_modal_analysis
-from vbi_exudyn.exudyn_solver import ExudynSettings, solve_exudyn
-from vbi_exudyn.irregularity import generate_irregularity
-from vbi_exudyn.problem import arch_problem
-from vbi_exudyn.train import paper_train
-
-SPEED = 300.0 / 3.6           # [m/s]
-RAMP = 50.0                   # irregularity run-in ramp [m]
-SETTLE = 1.0                  # settling time on the approach after the ramp [s]
-SEED = 20161
-
-
-def ten_vehicle_problem(cutoff_hz: float = 25.0, n_vehicles: int = 10, dt: float = 1e-3,
-                        transition: float = 3.0, settle: float = SETTLE, bridge=None,
-                        modal=None):
-    """The benchmark problem (also used by scenarios/validation/mode_convergence.py)."""
-    bridge = bridge or build_arch_bridge()
-    if modal is None:
-        modal = cached_modal_analysis(bridge.model, n_modes=None, f_max_hz=cutoff_hz,
-                                      deck_nodes=bridge.deck_nodes.ravel(),
-                                      half_width=0.5 * bridge.params.width)
-    train = paper_train(n_vehicles)
-    length = float(np.ptp(train.axle_offsets))
-    run_in = RAMP + SPEED * settle                       # first axle before the bridge
-    x_rear = -run_in - length
-    irregularity = generate_irregularity(
-        "german_low", x_begin_m=x_rear - 10.0,
-        length_m=bridge.params.span + run_in + 2 * length + 30.0, seed=SEED,
-        min_wavelength_m=3.0, max_wavelength_m=150.0,
-    ).with_run_in_ramp(-run_in, RAMP)
-    return arch_problem(bridge, modal, train, SPEED, dt, run_in=run_in,
-                        irregularity=irregularity, rail_transition_length=transition,
-                        seed=SEED)
+SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cutoff", type=float, default=25.0,
-                        help="mode cutoff [Hz] (default 25: mode_convergence.py)")
-    parser.add_argument("--vehicles", type=int, default=10)
-    parser.add_argument("--dt", type=float, default=1e-3)
+    parser.add_argument("--cutoff", type=float, default=None,
+                        help="mode cutoff [Hz] (default: the scenario's)")
+    parser.add_argument("--vehicles", type=int, default=None,
+                        help="number of vehicles (default: the scenario's)")
+    parser.add_argument("--dt", type=float, default=None, help="time step [s]")
     parser.add_argument("--timers", action="store_true", help="Exudyn timers")
     args = parser.parse_args()
 
+    scenario = vbi.load_scenario(SCENARIO)
+    changes = {key: value for key, value in (("modes_cutoff_hz", args.cutoff),
+                                             ("n_vehicles", args.vehicles), ("dt", args.dt))
+               if value is not None}
+    scenario = dataclasses.replace(scenario, **changes)
+    print(f"scenario {SCENARIO.name}" + (f", overrides {changes}" if changes else "")
+          + f"; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     t0 = time.perf_counter()
-    problem = ten_vehicle_problem(args.cutoff, args.vehicles, args.dt)
+    problem = vbi.build_problem(scenario)
     setup = time.perf_counter() - t0
-    result = solve_exudyn(problem, settings=ExudynSettings(display_timers=args.timers))
+    options = dataclasses.replace(scenario.solver_options("exudyn"),
+                                  display_timers=args.timers)
+    t0 = time.perf_counter()
+    result = vbi.solve(problem, "exudyn", options=options)
+    wall = time.perf_counter() - t0
     simulated = problem.n_steps * problem.dt
     on = result.on_bridge.any(axis=(1, 2))
-    print(f"bridge set-up (modes, cached)   {setup:8.2f} s")
+    diag = result.diagnostics
+    print(f"problem set-up (build_problem)  {setup:8.2f} s")
     print(f"modes                           {problem.bridge.n_modes:8d}   "
           f"({problem.bridge.truncation.rule})")
     print(f"vehicles / contacts             {problem.n_vehicles:8d} / {4 * problem.n_vehicles}")
     print(f"steps                           {problem.n_steps:8d}   (dt = {problem.dt:g} s)")
     print(f"simulated time                  {simulated:8.3f} s   "
           f"(train on the bridge {on.sum() * problem.dt:.3f} s)")
-    print(f"wall time (time integration)    {result.wall_time:8.2f} s")
-    print(f"ratio wall / simulated          {result.wall_time / simulated:8.2f}   (target <= 5)")
+    for phase, seconds in diag.wall_time.items():
+        print(f"wall time, {phase:<21}{seconds:8.2f} s")
+    print(f"wall time, solve() in all       {wall:8.2f} s")
+    print(f"ratio wall / simulated          {wall / simulated:8.2f}   (target <= 5)")
+    print(f"Newton iterations               {diag.newton_iterations:8d}")
+    print(f"factorisations                  {diag.factorisations:8d}")
+    for name, value in diag.values.items():
+        print(f"{name:<32}{value:10.3g}")
     print(f"max constraint drift            {result.constraint_drift.max():8.1e} m")
+    w = result.bridge_point("midspan_centre_uz")[0]
+    print(f"peak midspan deflection         {-1e3 * w.min():8.3f} mm")
 
 
 if __name__ == "__main__":

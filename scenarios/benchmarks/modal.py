@@ -6,9 +6,9 @@ Times, on the paper's arch bridge (``bridge_fem.arch.build_arch_bridge()``):
 * our modal analysis for 30 / 100 / 200 modes (``arch_modal_analysis``: assembly, supports,
   shift-invert Lanczos, normalisation, effective masses, classes — everything),
 * openseespy's ``eigen`` for 30 modes on the same model (built by
-  ``scenarios/validation/opensees_modal.py``: rigid links for the offsets, which the
-  cross-check shows reproduce our frequencies; default solver '-genBandArpack' with a
-  bandwidth-reducing node order and the ``Plain`` numberer),
+  :func:`bridge_fem.validation.opensees.opensees_modes`: rigid links for the offsets,
+  which the cross-check shows reproduce our frequencies; default solver '-genBandArpack'
+  with a bandwidth-reducing node order and the ``Plain`` numberer),
 
 and prints the ratio (our assembly + 30 modes) / (OpenSees eigen, 30 modes); the target
 is at most 0.25. Our number is the whole ``arch_modal_analysis`` call (it assembles
@@ -16,32 +16,21 @@ itself), OpenSees' is the ``eigen`` call alone (model building not counted).
 
     python scenarios/benchmarks/modal.py [--repeat 1] [--variants]
 
-``--variants`` also times OpenSees with its own RCM numberer and with ``-jntOffset``
-offsets (faster, but a different model: the beam mass is not at the offset centroid and
-ElasticTimoshenkoBeam ignores the offsets; see opensees_modal.py).
+``--variants`` also times OpenSees with its own RCM numberer (a wider band than the
+bandwidth-reducing node order) and with ``-jntOffset`` offsets (faster, but a different
+model: the beam mass is not at the offset centroid and ElasticTimoshenkoBeam ignores the
+offsets; see :mod:`bridge_fem.validation.opensees`), and prints each ratio.
 """
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from bridge_fem.arch import arch_modal_analysis, build_arch_bridge
-
-_PATH = Path(__file__).resolve().parents[1] / "validation" / "opensees_modal.py"
-
-
-def _load_crosscheck():
-    spec = importlib.util.spec_from_file_location("opensees_modal", _PATH)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("opensees_modal", module)
-    spec.loader.exec_module(module)
-    return module
+from bridge_fem.validation.opensees import import_openseespy, opensees_modes
 
 
 def _best(fn, repeat: int):
@@ -78,9 +67,8 @@ def main() -> None:
         print(f"{f'modal analysis, {n} modes (ours, incl. assembly)':<50} {dt:8.3f} s   "
               f"highest {modal.frequencies_hz[-1]:7.3f} Hz")
 
-    om = _load_crosscheck()
     try:
-        om.import_openseespy()
+        import_openseespy()
     except ImportError as exc:
         print(f"OpenSees not timed: {exc}")
         return
@@ -91,7 +79,7 @@ def main() -> None:
     for offsets, numberer in runs:
         best = None
         for _ in range(args.repeat):
-            theirs = om.opensees_modes(model, 30, offsets=offsets, numberer=numberer)
+            theirs = opensees_modes(model, 30, offsets=offsets, numberer=numberer)
             if best is None or theirs.eigen_seconds < best.eigen_seconds:
                 best = theirs
         results[(offsets, numberer)] = best
@@ -110,7 +98,8 @@ def main() -> None:
     for key, res in results.items():
         if key != ("rigidLink", "Plain"):
             print(f"  ratio against OpenSees {key[0]}/{key[1]}: "
-                  f"{ours[30][0] / res.eigen_seconds:.3f}")
+                  f"{ours[30][0] / res.eigen_seconds:.3f}; OpenSees {key[0]}/{key[1]} eigen "
+                  f"is {res.eigen_seconds / main_run.eigen_seconds:.2f} x rigidLink/Plain")
 
 
 if __name__ == "__main__":

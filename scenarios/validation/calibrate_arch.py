@@ -15,9 +15,9 @@ span, width and member types are published. The calibration recorded in
 2. **Level**: one stiffness factor s = exp(2 mean log(f_target / f)) on every elastic
    modulus. No plausible member set reaches the level with a realistic mass (see the
    data file): the script also prints the bare-steel bound, the fitted members with a
-   massless deck and no track or parapet mass; a uniform factor keeps mode shapes and frequency ratios and scales static
-   deflections by 1/s, which lands the ten-vehicle static deflection near the paper's
-   ~3 mm (printed).
+   massless deck and no track or parapet mass; a uniform factor keeps mode shapes and
+   frequency ratios and scales static deflections by 1/s, which lands the ten-vehicle
+   static deflection near the paper's ~3 mm (printed).
 
     python scenarios/validation/calibrate_arch.py [--spacing 10] [--maxiter 25]
 
@@ -41,8 +41,8 @@ from scipy.optimize import least_squares
 from bridge_fem.arch import arch_modal_analysis, build_arch_bridge, load_arch_parameters
 from bridge_fem.statics import solve_static
 from bridge_fem.track import rail_lines
-from vbi_exudyn.train import paper_train
-from vbi_exudyn.vehicle import GRAVITY
+from vbi_exudyn.vehicles.trains import paper_train
+from vbi_exudyn.vehicles.vehicle import GRAVITY
 
 TARGET_HZ = np.array([2.04, 3.00, 4.03])
 MIN_UPLIFT = 0.05e-3  # [m] midspan lift under one vehicle on the first quarter span

@@ -8,21 +8,25 @@ masses, supports, the modal-analysis options, and the source code of ``bridge_fe
 itself (so a change of an element formulation invalidates old entries).
 
 Location: ``$VBI_CACHE_DIR`` if set, else ``~/.cache/vbi-exudyn``. Entries are written
-atomically (temporary file, then rename); a corrupt entry is recomputed.
+atomically (:func:`vbi_exudyn._util.files.atomic_path`); a corrupt entry is recomputed.
 """
 from __future__ import annotations
 
 import hashlib
 import json
 import os
-import tempfile
 from dataclasses import asdict, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 import bridge_fem
 from bridge_fem.modal import ModalBridge, ModalTruncation, RayleighDamping, modal_analysis
+from bridge_fem.model import FEModel
+from vbi_exudyn._util.files import atomic_path
+
+__all__ = ["cache_dir", "model_key", "cached_modal_analysis"]
 
 
 def cache_dir() -> Path:
@@ -37,7 +41,7 @@ def _source_digest() -> str:
     return h.hexdigest()
 
 
-def model_key(model, **options) -> str:
+def model_key(model: FEModel, **options: Any) -> str:
     """SHA-256 of a model and the modal-analysis options."""
     h = hashlib.sha256()
     h.update(_source_digest().encode())
@@ -57,7 +61,8 @@ def model_key(model, **options) -> str:
     return h.hexdigest()
 
 
-def cached_modal_analysis(model, use_cache: bool = True, **options) -> ModalBridge:
+def cached_modal_analysis(model: FEModel, use_cache: bool = True,
+                          **options: Any) -> ModalBridge:
     """:func:`bridge_fem.modal.modal_analysis` through the on-disk cache."""
     if not use_cache:
         return modal_analysis(model, **options)
@@ -79,14 +84,8 @@ def cached_modal_analysis(model, use_cache: bool = True, **options) -> ModalBrid
             "classes": list(modal.mode_class),
             "truncation": {f.name: getattr(modal.truncation, f.name)
                            for f in fields(ModalTruncation)}}
-    fd, tmp = tempfile.mkstemp(suffix=".npz", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_path(path, suffix=".npz") as tmp:
         np.savez(tmp, omega=modal.omega, phi=modal.phi, zeta=modal.zeta,
                  effective_mass=modal.effective_mass, total_mass=modal.total_mass,
                  meta=json.dumps(meta))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return modal

@@ -1,6 +1,9 @@
 """Wind loads on the bridge deck, the arch ribs and the car bodies (quasi-steady).
 
-The turbulent field u(t), w(t) comes from :mod:`vbi_exudyn.wind_field` (re-exported here).
+The turbulent field u(t), w(t) comes from :mod:`vbi_exudyn.loads.wind_field`, its spectra
+from :mod:`vbi_exudyn.loads.wind_spectra`; the nodal-load rules are those of
+:mod:`vbi_exudyn.loads.line_loads` and the car-body forces live in
+:mod:`vbi_exudyn.loads.vehicle_wind` (all re-exported here).
 This module turns the mean speed U and the fluctuations into
 
 * distributed deck forces per unit length (steady + buffeting), then nodal load vectors
@@ -48,64 +51,56 @@ term uses H; with H = B the two forms coincide. The −C_L w/U term of some drag
 buffeting formulas is not included (as in data-sources.md). Self-excited forces are
 neglected (the paper, Sect. 3). Quasi-steady: no aerodynamic admittance.
 
-Nodal loads on a node line (:class:`LineLoadMap`)
--------------------------------------------------
-The distributed load along a line of nodes (ordered by increasing x) is interpolated
-linearly between the nodal values q_i and distributed on the nodes
-
-* ``distribution="linear"`` (default): F_i = ∫ q N_i ds with the linear hat functions
-  N_i along the line (per element of length h: h(2q_a + q_b)/6 and h(q_a + 2q_b)/6);
-  no nodal moments. The resultant force AND the resultant moment about any point equal
-  those of the piecewise-linear distributed load exactly (Σ N_i = 1, Σ N_i r_i = r).
-  This suits the shell deck of the arch model, whose node lines are not beams.
-* ``distribution="hermite"``: the beam-consistent load of a 2-node Euler–Bernoulli
-  element for the load component perpendicular to the element axis e (forces
-  h(7q_a + 3q_b)/20, h(3q_a + 7q_b)/20, end moments h²(3q_a + 2q_b)/60 (e × d) and
-  −h²(2q_a + 3q_b)/60 (e × d), d the load direction) and the linear rule for the axial
-  component: the work-equivalent load of a girder line of beam elements. Its resultant
-  force and moment are also exact.
-
-The distributed torque m_x is always spread with the linear rule onto the rx DOFs. Loads
-on supported DOFs are kept in the vector (they go into the reactions; Φ is zero there).
-
-Vehicle forces (:func:`vehicle_steady_forces`)
-----------------------------------------------
-Relative wind on a vehicle running at v through a cross wind U: V_R² = U² + v², yaw angle
-β = atan(U / v). Steady side force F_S = ½ ρ V_R² A C_S (along the wind), lift
-F_L = ½ ρ V_R² A C_L (+Z), rolling moment M_R = ½ ρ V_R² A h C_R overturning toward
-the leeward side, with the paper's C_S, C_L, C_R = 0.30, 0.25, 0.30 (Xu, Zhang & Xia
-2004), A and h the vehicle's ``wind_reference_area`` / ``wind_reference_height``
-(:class:`vbi_exudyn.vehicle.VehicleParameters`). A coefficient may instead be a function
-of β [rad]. They act at the car-body centre of mass as generalised forces on the car-body
-y, z and roll DOFs; roll φ is about +x with the +y side going up, so overturning toward
-+Y (wind toward +Y) is a negative roll moment: ``M_φ = −direction · M_R``. U = 0 means no
-wind: all vehicle forces are zero (constant coefficients would otherwise give a side force
-½ ρ v² A C_S from the train's own speed; a β-dependent coefficient with C(0) = 0 is the
-physical remedy).
-
-Exposure: by default only the part of the car body over the bridge is loaded (force ×
-the fraction of the car length between the bridge ends, so the load ramps on over one
-car length); ``exposure="centre"`` switches it on fully while the centre is on the
-bridge; ``on_approach=True`` also loads the vehicles before the bridge.
+Vehicle forces: :mod:`vbi_exudyn.loads.vehicle_wind` (relative wind, yaw angle, exposure).
 """
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Union
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from vbi_exudyn.datafile import check_number
+from bridge_fem.modal import ModalBridge
+from bridge_fem.model import FEModel
+from vbi_exudyn._util.arrays import frozen_array
+from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.vehicle import N_DOF_VEHICLE, VehicleParameters, dof_index
-from vbi_exudyn.wind_field import (DEFAULT_COHERENCE_DECAY, DEFAULT_DECK_HEIGHT,
-                                   U_SPECTRA, W_SPECTRA, WindField, WindFieldSettings,
-                                   WindProfile, band_variance, davenport_coherence,
-                                   davenport_factor, friction_velocity_from_intensity,
-                                   friction_velocity_log_law, generate_wind_field,
-                                   points_along, spectrum, variance_ratio)
+from vbi_exudyn.loads._common import AIR_DENSITY, check_direction
+from vbi_exudyn.loads.line_loads import LineLoadMap, line_load_map
+from vbi_exudyn.loads.vehicle_wind import (
+    Coefficient,
+    VehicleAerodynamics,
+    VehicleWindForce,
+    VehicleWindForces,
+    carbody_centre_function,
+    exposed_fraction,
+    vehicle_force_function,
+    vehicle_steady_forces,
+)
+from vbi_exudyn.loads.wind_field import (
+    DEFAULT_F_MAX_HZ,
+    WindField,
+    WindFieldSettings,
+    generate_wind_field,
+)
+from vbi_exudyn.loads.wind_spectra import (
+    DEFAULT_COHERENCE_DECAY,
+    DEFAULT_DECK_HEIGHT,
+    U_SPECTRA,
+    VON_KARMAN,
+    W_SPECTRA,
+    WindProfile,
+    band_variance,
+    davenport_coherence,
+    davenport_factor,
+    friction_velocity_from_intensity,
+    friction_velocity_log_law,
+    points_along,
+    spectrum,
+    variance_ratio,
+)
 
 __all__ = [
     "AIR_DENSITY",
@@ -115,13 +110,16 @@ __all__ = [
     "DeckForces",
     "deck_steady_forces",
     "deck_buffeting_forces",
-    "LineLoadMap",
-    "line_load_map",
     "LineWindLoad",
     "deck_wind_load",
     "rib_drag_load",
     "ModalWindForce",
     "bridge_modal_force_function",
+    # re-exported from vbi_exudyn.loads.line_loads
+    "LineLoadMap",
+    "line_load_map",
+    # re-exported from vbi_exudyn.loads.vehicle_wind
+    "Coefficient",
     "VehicleAerodynamics",
     "VehicleWindForces",
     "vehicle_steady_forces",
@@ -129,7 +127,7 @@ __all__ = [
     "VehicleWindForce",
     "vehicle_force_function",
     "carbody_centre_function",
-    # re-exported from vbi_exudyn.wind_field
+    # re-exported from vbi_exudyn.loads.wind_field and vbi_exudyn.loads.wind_spectra
     "WindField",
     "WindFieldSettings",
     "WindProfile",
@@ -144,37 +142,18 @@ __all__ = [
     "davenport_factor",
     "U_SPECTRA",
     "W_SPECTRA",
+    "VON_KARMAN",
     "DEFAULT_COHERENCE_DECAY",
     "DEFAULT_DECK_HEIGHT",
+    "DEFAULT_F_MAX_HZ",
 ]
 
-#: Air density [kg/m³] (ISA sea level, 15 °C).
-AIR_DENSITY = 1.225
 #: The paper's bridge width [m] (deck reference width B).
 PAPER_DECK_WIDTH = 16.0
 #: Default deck reference depth H [m]: girder depth 2.2 m + slab 0.25 m of
 #: bridge_fem/data/arch_default.toml — an estimate of the deck's projected depth (the paper
 #: gives no value).
 DEFAULT_DECK_DEPTH = 2.45
-
-
-def _number(value, rule: str, name: str) -> float:
-    if isinstance(value, bool):
-        raise InputError(f"{name}: must be a number, got {value!r}")
-    return check_number(value, rule, name)
-
-
-def _direction(direction) -> int:
-    if isinstance(direction, bool) or direction not in (1, -1):
-        raise InputError(f"direction: must be +1 (wind toward +Y) or -1 (toward -Y), "
-                         f"got {direction!r}")
-    return int(direction)
-
-
-def _freeze(array) -> np.ndarray:
-    array = np.ascontiguousarray(array, dtype=float)
-    array.setflags(write=False)
-    return array
 
 
 # ----------------------------------------------------------------------------- deck forces
@@ -208,10 +187,10 @@ class DeckAerodynamics:
 
     def __post_init__(self) -> None:
         for key in ("width", "depth", "air_density"):
-            object.__setattr__(self, key, _number(getattr(self, key), "positive",
+            object.__setattr__(self, key, check_number(getattr(self, key), "positive",
                                                   f"deck.{key}"))
         for key in ("drag", "lift", "moment", "drag_slope", "lift_slope", "moment_slope"):
-            object.__setattr__(self, key, _number(getattr(self, key), "finite",
+            object.__setattr__(self, key, check_number(getattr(self, key), "finite",
                                                   f"deck.{key}"))
 
 
@@ -229,9 +208,9 @@ class DeckForces:
         M_x [N m/m] (about +X).
     """
 
-    lateral: Union[float, np.ndarray]
-    vertical: Union[float, np.ndarray]
-    torsion: Union[float, np.ndarray]
+    lateral: float | np.ndarray
+    vertical: float | np.ndarray
+    torsion: float | np.ndarray
 
 
 def deck_steady_forces(mean_speed: float, aerodynamics: DeckAerodynamics | None = None,
@@ -253,8 +232,8 @@ def deck_steady_forces(mean_speed: float, aerodynamics: DeckAerodynamics | None 
         F_y = s ½ρU²H C_D [N/m], F_z = ½ρU²B C_L [N/m], M_x = −s ½ρU²B² C_M [N m/m].
     """
     a = DeckAerodynamics() if aerodynamics is None else aerodynamics
-    u = _number(mean_speed, "nonnegative", "mean_speed")
-    s = _direction(direction)
+    u = check_number(mean_speed, "nonnegative", "mean_speed")
+    s = check_direction(direction)
     q = 0.5 * a.air_density * u * u
     return DeckForces(lateral=s * q * a.depth * a.drag, vertical=q * a.width * a.lift,
                       torsion=-s * q * a.width ** 2 * a.moment)
@@ -273,7 +252,8 @@ def _buffeting_coefficients(mean_speed: float, a: DeckAerodynamics, s: int) -> n
     ])
 
 
-def deck_buffeting_forces(mean_speed: float, u, w, aerodynamics: DeckAerodynamics | None = None,
+def deck_buffeting_forces(mean_speed: float, u: ArrayLike, w: ArrayLike,
+                          aerodynamics: DeckAerodynamics | None = None,
                           direction: int = 1) -> DeckForces:
     """Buffeting forces per unit length from the fluctuations u, w (linear in u, w).
 
@@ -292,140 +272,12 @@ def deck_buffeting_forces(mean_speed: float, u, w, aerodynamics: DeckAerodynamic
         Arrays shaped like ``u`` and ``w`` (broadcast) [N/m, N/m, N m/m].
     """
     a = DeckAerodynamics() if aerodynamics is None else aerodynamics
-    k = _buffeting_coefficients(_number(mean_speed, "nonnegative", "mean_speed"), a,
-                                _direction(direction))
+    k = _buffeting_coefficients(check_number(mean_speed, "nonnegative", "mean_speed"), a,
+                                check_direction(direction))
     u = np.asarray(u, dtype=float)
     w = np.asarray(w, dtype=float)
     return DeckForces(lateral=k[0, 0] * u + k[0, 1] * w, vertical=k[1, 0] * u + k[1, 1] * w,
                       torsion=k[2, 0] * u + k[2, 1] * w)
-
-
-# ----------------------------------------------------------------------------- nodal loads
-@dataclass(frozen=True, eq=False)
-class LineLoadMap:
-    """Linear map from nodal values of distributed loads on a node line to nodal loads.
-
-    ``F[dofs] = lateral @ q_y + vertical @ q_z + torsion @ m_x`` with q_y, q_z [N/m] and
-    m_x [N m/m] the distributed loads at the line's nodes (linear in between).
-
-    Attributes
-    ----------
-    nodes : (n,) int array
-        FE nodes of the line, x strictly increasing.
-    positions : (n, 3) array
-        Their coordinates [m].
-    dofs : (k,) int array
-        Global DOFs that receive load.
-    lateral, vertical, torsion : (k, n) arrays
-        [m] for forces, [m²] for the hermite end moments.
-    distribution : {"linear", "hermite"}
-    n_dof : int
-        Size of the model's DOF vector.
-    """
-
-    nodes: np.ndarray
-    positions: np.ndarray
-    dofs: np.ndarray
-    lateral: np.ndarray
-    vertical: np.ndarray
-    torsion: np.ndarray
-    distribution: str
-    n_dof: int
-
-    @property
-    def x(self) -> np.ndarray:
-        """Node positions along X [m]."""
-        return self.positions[:, 0]
-
-    @property
-    def length(self) -> float:
-        """Length of the line (sum of the element lengths) [m]."""
-        return float(np.linalg.norm(np.diff(self.positions, axis=0), axis=1).sum())
-
-    def loads(self, q_y=0.0, q_z=0.0, m_x=0.0) -> np.ndarray:
-        """Nodal loads on :attr:`dofs` [N, N m] from nodal values (broadcast to (n,))."""
-        n = self.nodes.size
-        q_y, q_z, m_x = (np.broadcast_to(np.asarray(v, dtype=float), (n,))
-                         for v in (q_y, q_z, m_x))
-        return self.lateral @ q_y + self.vertical @ q_z + self.torsion @ m_x
-
-    def vector(self, q_y=0.0, q_z=0.0, m_x=0.0) -> np.ndarray:
-        """The full nodal load vector (n_dof,) [N, N m] in global DOF numbering."""
-        out = np.zeros(self.n_dof)
-        np.add.at(out, self.dofs, self.loads(q_y, q_z, m_x))
-        return out
-
-
-def _line_nodes(model, nodes) -> tuple[np.ndarray, np.ndarray]:
-    nodes = np.asarray(nodes)
-    if nodes.ndim != 1 or nodes.size < 2 or not np.issubdtype(nodes.dtype, np.integer):
-        raise InputError("nodes: give a 1-D integer array of at least two node indices")
-    if nodes.min() < 0 or nodes.max() >= model.n_nodes:
-        raise InputError(f"nodes: indices must lie in 0..{model.n_nodes - 1}")
-    xyz = np.asarray(model.nodes, dtype=float)[nodes]
-    if not np.all(np.diff(xyz[:, 0]) > 0):
-        raise InputError("nodes: must be ordered along the line with x strictly increasing "
-                         "(spacing > 0)")
-    return nodes.astype(np.int64), xyz
-
-
-def line_load_map(model, nodes, distribution: str = "linear") -> LineLoadMap:
-    """Consistent nodal-load map of a node line (rules in the module docstring).
-
-    Parameters
-    ----------
-    model : bridge_fem.model.FEModel
-    nodes : (n,) int array
-        Node indices along the line, x strictly increasing (e.g. ``ArchBridge.deck_line(0.0)``).
-    distribution : {"linear", "hermite"}
-
-    Returns
-    -------
-    LineLoadMap
-    """
-    if distribution not in ("linear", "hermite"):
-        raise InputError(f"distribution: must be 'linear' or 'hermite', got {distribution!r}")
-    nodes, xyz = _line_nodes(model, nodes)
-    n = nodes.size
-    seg = np.diff(xyz, axis=0)
-    h = np.linalg.norm(seg, axis=1)
-    e = seg / h[:, None]
-    a, b = np.arange(n - 1), np.arange(1, n)
-    maps = {}
-    for key, d in (("lateral", np.array([0.0, 1.0, 0.0])), ("vertical", np.array([0.0, 0.0, 1.0])),
-                   ("torsion", None)):
-        m = np.zeros((n, 6, n))  # node, local DOF, nodal value index
-        lin_aa, lin_ab = h / 3.0, h / 6.0
-        if d is None:  # distributed moment about X → rx, linear rule
-            for (i, j, c) in ((a, a, lin_aa), (a, b, lin_ab), (b, a, lin_ab), (b, b, lin_aa)):
-                np.add.at(m, (i, 3, j), c)
-        else:
-            axial = (e @ d)[:, None] * e  # (n_el, 3)
-            perp = d[None, :] - axial
-            if distribution == "linear":
-                perp_w = (lin_aa, lin_ab, lin_ab, lin_aa)
-            else:
-                perp_w = (7 * h / 20, 3 * h / 20, 3 * h / 20, 7 * h / 20)
-            lin_w = (lin_aa, lin_ab, lin_ab, lin_aa)
-            for (i, j), cp, cl in zip(((a, a), (a, b), (b, a), (b, b)), perp_w, lin_w):
-                for comp in range(3):
-                    np.add.at(m, (i, comp, j), cp * perp[:, comp] + cl * axial[:, comp])
-            if distribution == "hermite":
-                exd = np.cross(e, d)  # (n_el, 3)
-                hh = h * h / 60.0
-                for (i, j), c in (((a, a), 3 * hh), ((a, b), 2 * hh), ((b, a), -2 * hh),
-                                  ((b, b), -3 * hh)):
-                    for comp in range(3):
-                        np.add.at(m, (i, 3 + comp, j), c * exd[:, comp])
-        maps[key] = m.reshape(6 * n, n)
-    dofs_all = (6 * nodes[:, None] + np.arange(6)[None, :]).ravel()
-    used = np.flatnonzero(np.any(np.stack([np.abs(v).sum(axis=1) for v in maps.values()]) > 0,
-                                 axis=0))
-    return LineLoadMap(nodes=nodes, positions=_freeze(xyz), dofs=dofs_all[used],
-                       lateral=_freeze(maps["lateral"][used]),
-                       vertical=_freeze(maps["vertical"][used]),
-                       torsion=_freeze(maps["torsion"][used]), distribution=distribution,
-                       n_dof=int(model.n_dof))
 
 
 @dataclass(frozen=True, eq=False)
@@ -461,7 +313,7 @@ class LineWindLoad:
     def dofs(self) -> np.ndarray:
         return self.load_map.dofs
 
-    def loads(self, t=None) -> np.ndarray:
+    def loads(self, t: ArrayLike | None = None) -> np.ndarray:
         """Nodal loads on :attr:`dofs` at time(s) t [N, N m]: shape t.shape + (k,).
 
         ``t=None`` gives the steady part.
@@ -469,17 +321,18 @@ class LineWindLoad:
         if t is None or self.field is None:
             base = self.steady
             return base if t is None else np.broadcast_to(base, np.shape(t) + base.shape).copy()
+        assert self.per_u is not None and self.per_w is not None  # set with a field
         u, w = self.field.at(t)
         return self.steady + u @ self.per_u.T + w @ self.per_w.T
 
-    def vector(self, t=None) -> np.ndarray:
+    def vector(self, t: float | None = None) -> np.ndarray:
         """The full nodal load vector (n_dof,) at a scalar time t (None: steady) [N, N m]."""
         out = np.zeros(self.load_map.n_dof)
         np.add.at(out, self.dofs, self.loads(t))
         return out
 
 
-def deck_wind_load(model, nodes, *, mean_speed: float | None = None,
+def deck_wind_load(model: FEModel, nodes: ArrayLike, *, mean_speed: float | None = None,
                    field: WindField | None = None,
                    aerodynamics: DeckAerodynamics | None = None, direction: int = 1,
                    distribution: str = "linear", buffeting: bool = True) -> LineWindLoad:
@@ -508,7 +361,7 @@ def deck_wind_load(model, nodes, *, mean_speed: float | None = None,
     LineWindLoad
     """
     a = DeckAerodynamics() if aerodynamics is None else aerodynamics
-    s = _direction(direction)
+    s = check_direction(direction)
     if field is not None and not isinstance(field, WindField):
         raise InputError("field: must be a WindField")
     if mean_speed is None:
@@ -516,7 +369,7 @@ def deck_wind_load(model, nodes, *, mean_speed: float | None = None,
             raise InputError("mean_speed: give mean_speed or a wind field")
         u_mean = field.mean_speed
     else:
-        u_mean = _number(mean_speed, "nonnegative", "mean_speed")
+        u_mean = check_number(mean_speed, "nonnegative", "mean_speed")
         if field is not None and not math.isclose(u_mean, field.mean_speed, rel_tol=1e-12):
             raise InputError(f"mean_speed: {u_mean} m/s differs from the field's "
                              f"{field.mean_speed} m/s")
@@ -530,12 +383,12 @@ def deck_wind_load(model, nodes, *, mean_speed: float | None = None,
         k = _buffeting_coefficients(u_mean, a, s)
         per_unit = [lmap.lateral * k[0, c] + lmap.vertical * k[1, c] + lmap.torsion * k[2, c]
                     for c in (0, 1)]
-        per_u, per_w = (_freeze(p @ interp) for p in per_unit)
-    return LineWindLoad(load_map=lmap, steady=_freeze(steady), field=use_field, per_u=per_u,
+        per_u, per_w = (frozen_array(p @ interp) for p in per_unit)
+    return LineWindLoad(load_map=lmap, steady=frozen_array(steady), field=use_field, per_u=per_u,
                         per_w=per_w, mean_speed=u_mean, direction=s)
 
 
-def rib_drag_load(model, nodes, *, mean_speed: float, depth: float,
+def rib_drag_load(model: FEModel, nodes: ArrayLike, *, mean_speed: float, depth: float,
                   drag_coefficient: float = 2.0, deck_height: float = DEFAULT_DECK_HEIGHT,
                   deck_level_z: float = 0.0, profile: WindProfile | None = None,
                   air_density: float = AIR_DENSITY, direction: int = 1,
@@ -576,14 +429,14 @@ def rib_drag_load(model, nodes, *, mean_speed: float, depth: float,
     LineWindLoad
         Steady only.
     """
-    s = _direction(direction)
-    u_mean = _number(mean_speed, "nonnegative", "mean_speed")
-    d = _number(depth, "positive", "depth")
-    c_d = _number(drag_coefficient, "finite", "drag_coefficient")
-    z_deck = _number(deck_height, "positive", "deck_height")
-    z_level = _number(deck_level_z, "finite", "deck_level_z")
-    rho = _number(air_density, "positive", "air_density")
-    fac = _number(factor, "nonnegative", "factor")
+    s = check_direction(direction)
+    u_mean = check_number(mean_speed, "nonnegative", "mean_speed")
+    d = check_number(depth, "positive", "depth")
+    c_d = check_number(drag_coefficient, "finite", "drag_coefficient")
+    z_deck = check_number(deck_height, "positive", "deck_height")
+    z_level = check_number(deck_level_z, "finite", "deck_level_z")
+    rho = check_number(air_density, "positive", "air_density")
+    fac = check_number(factor, "nonnegative", "factor")
     profile = WindProfile() if profile is None else profile
     lmap = line_load_map(model, nodes, "linear")
     heights = z_deck + lmap.positions[:, 2] - z_level
@@ -591,7 +444,7 @@ def rib_drag_load(model, nodes, *, mean_speed: float, depth: float,
         raise InputError("deck_height: some member nodes would lie below the ground")
     speed = profile.speed(u_mean, z_deck, heights)
     q_y = s * fac * 0.5 * rho * speed ** 2 * d * c_d
-    return LineWindLoad(load_map=lmap, steady=_freeze(lmap.loads(q_y=q_y)), field=None,
+    return LineWindLoad(load_map=lmap, steady=frozen_array(lmap.loads(q_y=q_y)), field=None,
                         per_u=None, per_w=None, mean_speed=u_mean, direction=s)
 
 
@@ -603,14 +456,14 @@ class ModalWindForce:
     """
 
     def __init__(self, steady: np.ndarray, terms: list) -> None:
-        self.steady = _freeze(steady)
+        self.steady = frozen_array(steady)
         self._terms = terms  # (field, P_u (n_modes, n_p), P_w)
 
     @property
     def n_modes(self) -> int:
         return int(self.steady.size)
 
-    def __call__(self, t) -> np.ndarray:
+    def __call__(self, t: ArrayLike) -> np.ndarray:
         out = np.broadcast_to(self.steady, np.shape(t) + self.steady.shape).copy()
         for field, p_u, p_w in self._terms:
             u, w = field.at(t)
@@ -618,7 +471,7 @@ class ModalWindForce:
         return out
 
 
-def bridge_modal_force_function(modal, loads: LineWindLoad | Sequence[LineWindLoad]
+def bridge_modal_force_function(modal: ModalBridge, loads: LineWindLoad | Sequence[LineWindLoad]
                                 ) -> ModalWindForce:
     """The modal wind force Φᵀ F(t) of one or several line loads on a ModalBridge.
 
@@ -652,248 +505,6 @@ def bridge_modal_force_function(modal, loads: LineWindLoad | Sequence[LineWindLo
         rows = phi[load.dofs]  # (k, n_modes)
         steady += rows.T @ load.steady
         if load.field is not None:
-            terms.append((load.field, _freeze(rows.T @ load.per_u), _freeze(rows.T @ load.per_w)))
+            terms.append((load.field, frozen_array(rows.T @ load.per_u),
+                          frozen_array(rows.T @ load.per_w)))
     return ModalWindForce(steady, terms)
-
-
-# ----------------------------------------------------------------------------- vehicles
-Coefficient = Union[float, Callable[[float], float]]
-
-
-@dataclass(frozen=True)
-class VehicleAerodynamics:
-    """Aerodynamic coefficients of a car body (referred to A and h of the vehicle data).
-
-    Parameters
-    ----------
-    side, lift, moment : float or callable
-        C_S, C_L, C_R [-] (paper: 0.30, 0.25, 0.30), or functions of the yaw angle
-        β [rad] returning them.
-    air_density : float
-        ρ [kg/m³], > 0.
-    """
-
-    side: Coefficient = 0.30
-    lift: Coefficient = 0.25
-    moment: Coefficient = 0.30
-    air_density: float = AIR_DENSITY
-
-    def __post_init__(self) -> None:
-        for key in ("side", "lift", "moment"):
-            value = getattr(self, key)
-            if not callable(value):
-                object.__setattr__(self, key, _number(value, "finite", f"vehicle.{key}"))
-        object.__setattr__(self, "air_density",
-                           _number(self.air_density, "positive", "vehicle.air_density"))
-
-    def coefficients(self, yaw_angle: float) -> tuple[float, float, float]:
-        """(C_S, C_L, C_R) at yaw angle β [rad]."""
-        return tuple(float(c(yaw_angle)) if callable(c) else float(c)
-                     for c in (self.side, self.lift, self.moment))
-
-
-@dataclass(frozen=True)
-class VehicleWindForces:
-    """Steady wind forces on one car body in global components.
-
-    Attributes
-    ----------
-    side_force : float
-        F_y [N], along the wind.
-    lift_force : float
-        F_z [N], +Z up.
-    roll_moment : float
-        M_x [N m] about +X (negative for wind toward +Y: overturning to leeward).
-    relative_speed : float
-        V_R [m/s].
-    yaw_angle : float
-        β = atan(U / v) [rad].
-    """
-
-    side_force: float
-    lift_force: float
-    roll_moment: float
-    relative_speed: float
-    yaw_angle: float
-
-
-def vehicle_steady_forces(mean_speed: float, train_speed: float, area: float, height: float,
-                          aerodynamics: VehicleAerodynamics | None = None,
-                          direction: int = 1) -> VehicleWindForces:
-    """Steady side force, lift and rolling moment on a car body from the relative wind.
-
-    Parameters
-    ----------
-    mean_speed : float
-        Cross-wind speed U [m/s], >= 0 (0: no wind, all forces zero).
-    train_speed : float
-        v [m/s], >= 0.
-    area : float
-        Reference area A [m²], > 0.
-    height : float
-        Reference height h of the moment [m], > 0.
-    aerodynamics : VehicleAerodynamics, optional
-    direction : {+1, -1}
-
-    Returns
-    -------
-    VehicleWindForces
-        F_y = s ½ρV_R²A C_S, F_z = ½ρV_R²A C_L, M_x = −s ½ρV_R²A h C_R.
-    """
-    aero = VehicleAerodynamics() if aerodynamics is None else aerodynamics
-    u = _number(mean_speed, "nonnegative", "mean_speed")
-    v = _number(train_speed, "nonnegative", "train_speed")
-    area = _number(area, "positive", "area")
-    height = _number(height, "positive", "height")
-    s = _direction(direction)
-    v_r = math.hypot(u, v)
-    beta = math.atan2(u, v)
-    if u == 0.0:
-        return VehicleWindForces(0.0, 0.0, 0.0, v_r, beta)
-    c_s, c_l, c_r = aero.coefficients(beta)
-    q = 0.5 * aero.air_density * v_r * v_r * area
-    return VehicleWindForces(side_force=s * q * c_s, lift_force=q * c_l,
-                             roll_moment=-s * q * height * c_r, relative_speed=v_r,
-                             yaw_angle=beta)
-
-
-def exposed_fraction(x_centre, length, x_from: float, x_to: float,
-                     exposure: str = "length") -> np.ndarray:
-    """Exposed share of a car body [-] in [0, 1].
-
-    Parameters
-    ----------
-    x_centre : array
-        Car-body centre x [m].
-    length : float or array
-        Car-body length [m], > 0 (broadcast against ``x_centre``).
-    x_from, x_to : float
-        Exposed stretch [m] (may be ±inf).
-    exposure : {"length", "centre"}
-        Fraction of the length inside [x_from, x_to], or 1 while the centre is inside.
-    """
-    xc = np.asarray(x_centre, dtype=float)
-    if exposure == "centre":
-        return ((xc >= x_from) & (xc <= x_to)).astype(float)
-    if exposure != "length":
-        raise InputError(f"exposure: must be 'length' or 'centre', got {exposure!r}")
-    half = 0.5 * np.asarray(length, dtype=float)
-    inside = np.minimum(xc + half, x_to) - np.maximum(xc - half, x_from)
-    return np.clip(inside / (2.0 * half), 0.0, 1.0)
-
-
-class VehicleWindForce:
-    """``f(t) -> (n_vehicles, 31)`` wind generalised forces for :class:`ExternalLoads`.
-
-    Built by :func:`vehicle_force_function`. ``per_vehicle`` (n_vehicles, 31) holds the
-    fully exposed forces; a call scales row j by the exposure of vehicle j at t.
-    Accepts a scalar t or an array (returns t.shape + (n_vehicles, 31)).
-    """
-
-    def __init__(self, per_vehicle: np.ndarray, lengths: np.ndarray,
-                 carbody_x: Callable, x_from: float, x_to: float, exposure: str,
-                 forces: tuple) -> None:
-        self.per_vehicle = _freeze(per_vehicle)
-        self.lengths = _freeze(lengths)
-        self.carbody_x = carbody_x
-        self.x_from = float(x_from)
-        self.x_to = float(x_to)
-        self.exposure = exposure
-        self.forces = forces  # VehicleWindForces per vehicle
-
-    def fraction(self, t) -> np.ndarray:
-        """Exposure of every vehicle at t [-], shape t.shape + (n_vehicles,)."""
-        x = np.asarray(self.carbody_x(t), dtype=float)
-        expected = np.shape(t) + self.lengths.shape
-        if x.shape != expected:
-            raise InputError(f"carbody_x: returned shape {x.shape}, expected {expected}")
-        return exposed_fraction(x, self.lengths, self.x_from, self.x_to, self.exposure)
-
-    def __call__(self, t) -> np.ndarray:
-        return self.fraction(t)[..., None] * self.per_vehicle
-
-
-def vehicle_force_function(vehicles: Sequence[VehicleParameters], carbody_x: Callable, *,
-                           mean_speed: float, train_speed: float,
-                           bridge_x: tuple[float, float], on_approach: bool = False,
-                           exposure: str = "length",
-                           aerodynamics: VehicleAerodynamics | None = None,
-                           direction: int = 1) -> VehicleWindForce:
-    """Steady wind forces on the car bodies as ``vehicle_force(t) -> (n_vehicles, 31)``.
-
-    Parameters
-    ----------
-    vehicles : sequence of VehicleParameters
-        Front to rear; their ``wind_reference_area``, ``wind_reference_height`` and
-        ``length`` are used.
-    carbody_x : callable
-        ``carbody_x(t) -> (n_vehicles,)`` car-body centre x [m] (t.shape + (n,) for an
-        array t); e.g. :func:`carbody_centre_function`.
-    mean_speed : float
-        Cross-wind U at the vehicles [m/s], >= 0.
-    train_speed : float
-        v [m/s], >= 0.
-    bridge_x : (float, float)
-        x of the bridge ends [m] (the exposed stretch).
-    on_approach : bool
-        Also load vehicles before the bridge (exposed from −∞ to the bridge end).
-    exposure : {"length", "centre"}
-        See :func:`exposed_fraction`.
-    aerodynamics : VehicleAerodynamics, optional
-    direction : {+1, -1}
-
-    Returns
-    -------
-    VehicleWindForce
-        Generalised forces on the car-body y [N], z [N] and roll [N m] DOFs (indices from
-        :func:`vbi_exudyn.vehicle.dof_index`), zero elsewhere.
-    """
-    vehicles = tuple(vehicles)
-    if not vehicles or not all(isinstance(v, VehicleParameters) for v in vehicles):
-        raise InputError("vehicles: give one or more VehicleParameters (31-DOF vehicles)")
-    if not callable(carbody_x):
-        raise InputError("carbody_x: must be a callable t -> (n_vehicles,) car-body x")
-    try:
-        x0, x1 = (float(v) for v in bridge_x)
-    except (TypeError, ValueError):
-        raise InputError("bridge_x: give (x_start, x_end) of the bridge [m]") from None
-    if not (math.isfinite(x0) and math.isfinite(x1) and x1 > x0):
-        raise InputError(f"bridge_x: need finite x_start < x_end, got {bridge_x!r}")
-    if exposure not in ("length", "centre"):
-        raise InputError(f"exposure: must be 'length' or 'centre', got {exposure!r}")
-    i_y = dof_index("carbody", None, "y")
-    i_z = dof_index("carbody", None, "z")
-    i_r = dof_index("carbody", None, "roll")
-    per = np.zeros((len(vehicles), N_DOF_VEHICLE))
-    forces = []
-    for j, veh in enumerate(vehicles):
-        f = vehicle_steady_forces(mean_speed, train_speed, veh.wind_reference_area,
-                                  veh.wind_reference_height, aerodynamics, direction)
-        per[j, i_y], per[j, i_z], per[j, i_r] = f.side_force, f.lift_force, f.roll_moment
-        forces.append(f)
-    lengths = np.array([v.length for v in vehicles], dtype=float)
-    return VehicleWindForce(per, lengths, carbody_x, -math.inf if on_approach else x0, x1,
-                            exposure, tuple(forces))
-
-
-def carbody_centre_function(problem) -> Callable:
-    """``t -> (n_vehicles,)`` car-body centre x [m] of a VBIProblem with 31-DOF vehicles.
-
-    Same kinematics as :meth:`vbi_exudyn.problem.VBIProblem.contact_x`: the first axle is
-    ``run_in`` before the bridge start at t = 0 and everything moves at ``speed``.
-    """
-    from vbi_exudyn.train import Train
-
-    train = getattr(problem, "train", None)
-    if not isinstance(train, Train):
-        raise InputError("problem: wind on car bodies needs a train of 31-DOF vehicles")
-    behind_first_axle = (np.asarray(train.vehicle_centre_offsets, dtype=float)
-                         - float(np.min(train.axle_offsets)))
-    x_first0 = problem.track.x_start - problem.run_in
-    v = problem.speed
-
-    def carbody_x(t):
-        t = np.asarray(t, dtype=float)
-        return (x_first0 + v * t)[..., None] - behind_first_axle
-
-    return carbody_x

@@ -6,12 +6,20 @@ flatter a signal with a large mean (a wheel force oscillating about 71 kN).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
-from vbi_exudyn.result import SimulationResult
+from vbi_exudyn.errors import InputError
+from vbi_exudyn.results.points import midspan_point
+from vbi_exudyn.results.result import SimulationResult
+
+__all__ = ["nrmse", "compare_results", "format_comparison"]
 
 
-def nrmse(values: np.ndarray, reference: np.ndarray) -> float:
+def nrmse(values: ArrayLike, reference: ArrayLike) -> float:
     """rms(values − reference) / (max(reference) − min(reference))."""
     values, reference = np.asarray(values, float), np.asarray(reference, float)
     span = float(np.ptp(reference))
@@ -19,15 +27,14 @@ def nrmse(values: np.ndarray, reference: np.ndarray) -> float:
     return rms / span if span > 0 else rms
 
 
-def compare_results(result: SimulationResult, reference: SimulationResult) -> list[dict]:
+def compare_results(result: SimulationResult, reference: SimulationResult) -> list[dict[str, Any]]:
     """Rows (quantity, peak of each, relative peak difference, NRMSE) for the histories of
     the paper's Fig. 3: midspan displacement, wheel-1 force, car-body vertical
     acceleration and displacement of the first vehicle."""
     if result.time.shape != reference.time.shape or not np.allclose(result.time,
                                                                     reference.time):
-        raise ValueError("compare_results: the two results have different time axes")
-    name = next(n for n in ("midspan_centre_uz", "midspan_uz", reference.bridge_point_names[0])
-                if n in reference.bridge_point_names)
+        raise InputError("compare_results: the two results have different time axes")
+    name = midspan_point(reference)
     pairs = [
         (f"{name} [m]", result.bridge_point(name)[0], reference.bridge_point(name)[0]),
         ("wheel 1 normal force [N]", result.wheel_normal_force[:, 0, 0, 0],
@@ -44,7 +51,8 @@ def compare_results(result: SimulationResult, reference: SimulationResult) -> li
     return rows
 
 
-def format_comparison(rows: list[dict], names=("result", "reference")) -> str:
+def format_comparison(rows: list[dict[str, Any]],
+                      names: Sequence[str] = ("result", "reference")) -> str:
     """Plain-text table of :func:`compare_results` rows."""
     head = (f"{'quantity':<40} {'peak ' + names[0]:>14} {'peak ' + names[1]:>14} "
             f"{'peak diff':>10} {'NRMSE':>9}")

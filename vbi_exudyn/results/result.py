@@ -1,21 +1,16 @@
-"""`SimulationResult`: what a VBI run returns, and its HDF5 file format.
+"""`SimulationResult`: what a VBI run returns (the file format: :mod:`vbi_exudyn.results.file`).
 
-Every array has time as axis 0. Both solvers fill the same fields, so results compare
+Every array has time as axis 0. Every solver fills the same fields, so results compare
 field by field. Derived safety quantities (derailment and offload factors, limits) are
-pure functions of a result in :mod:`vbi_exudyn.safety`.
-
-HDF5 layout (h5py): one dataset per array field under ``/``, the metadata as attributes
-of the root group (``scenario_text``, ``seed``, ``solver``, ``versions`` as JSON, the
-bridge point names as JSON). :func:`read_result` restores an equal object.
+pure functions of a result in :mod:`vbi_exudyn.results.safety`.
 """
 from __future__ import annotations
 
-import json
-import os
-import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from importlib import metadata as importlib_metadata
-from pathlib import Path
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -24,15 +19,68 @@ from vbi_exudyn.errors import InputError
 _PACKAGES = ("vbi-exudyn", "exudyn", "numpy", "scipy", "h5py", "meshio")
 
 
-def package_versions() -> dict:
+def package_versions() -> dict[str, str]:
     """Installed versions of the packages a run depends on (name -> version string)."""
-    out = {}
+    out: dict[str, str] = {}
     for name in _PACKAGES:
         try:
             out[name] = importlib_metadata.version(name)
         except importlib_metadata.PackageNotFoundError:
             out[name] = "not installed"
     return out
+
+
+@dataclass(frozen=True)
+class Diagnostics:
+    """What a solver did besides its result (filled by every solver, stored with it).
+
+    Attributes
+    ----------
+    n_steps : int
+        Time steps integrated.
+    newton_iterations : int
+        Newton iterations in all (0 for a linear scheme that needs none, e.g. the
+        condensed solver's Newmark steps).
+    factorisations : int
+        Factorisations of a system matrix (Jacobian updates, sparse or dense LU of the
+        coupled contact system) in all.
+    wall_time : Mapping[str, float]
+        Wall-clock time by phase [s]: ``"setup"`` (model build, matrices),
+        ``"static_start"`` (initial equilibrium), ``"integration"`` (the time loop),
+        ``"output"`` (result assembly); absent phases are absent.
+    values : Mapping[str, float]
+        Solver-specific scalars, the unit in the name (e.g. ``"max_position_correction_m"``).
+    events : tuple of str
+        Solver-specific log lines (e.g. the condensed solver's re-seats where contacts
+        enter or leave the bridge).
+    """
+
+    n_steps: int = 0
+    newton_iterations: int = 0
+    factorisations: int = 0
+    wall_time: Mapping[str, float] = field(default_factory=dict)
+    values: Mapping[str, float] = field(default_factory=dict)
+    events: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "wall_time", MappingProxyType(
+            {str(k): float(v) for k, v in self.wall_time.items()}))
+        object.__setattr__(self, "values", MappingProxyType(
+            {str(k): float(v) for k, v in self.values.items()}))
+        object.__setattr__(self, "events", tuple(str(e) for e in self.events))
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain-JSON form (``summary.json``, the result file)."""
+        return {"n_steps": self.n_steps, "newton_iterations": self.newton_iterations,
+                "factorisations": self.factorisations, "wall_time": dict(self.wall_time),
+                "values": dict(self.values), "events": list(self.events)}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Diagnostics:
+        """Inverse of :meth:`as_dict`."""
+        return cls(int(data.get("n_steps", 0)), int(data.get("newton_iterations", 0)),
+                   int(data.get("factorisations", 0)), dict(data.get("wall_time", {})),
+                   dict(data.get("values", {})), tuple(data.get("events", ())))
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,7 +127,10 @@ class SimulationResult:
     versions : dict
         Package versions (:func:`package_versions`).
     wall_time : float
-        Wall-clock time of the time integration [s].
+        Wall-clock time of the time integration [s] (``diagnostics.wall_time``
+        has every phase).
+    diagnostics : Diagnostics
+        What the solver did (steps, Newton iterations, factorisations, timings).
     """
 
     solver: str
@@ -87,7 +138,7 @@ class SimulationResult:
     modal_displacement: np.ndarray
     modal_velocity: np.ndarray
     modal_acceleration: np.ndarray
-    bridge_point_names: tuple
+    bridge_point_names: tuple[str, ...]
     bridge_displacement: np.ndarray
     bridge_acceleration: np.ndarray
     vehicle_displacement: np.ndarray
@@ -101,8 +152,9 @@ class SimulationResult:
     static_wheel_load: np.ndarray
     scenario_text: str = ""
     seed: int | None = None
-    versions: dict = field(default_factory=package_versions)
+    versions: dict[str, str] = field(default_factory=package_versions)
     wall_time: float = float("nan")
+    diagnostics: Diagnostics = field(default_factory=Diagnostics)
 
     def __post_init__(self) -> None:
         n_t = np.asarray(self.time).shape[0]
@@ -110,7 +162,7 @@ class SimulationResult:
             value = getattr(self, f.name)
             if isinstance(value, np.ndarray) and f.name != "static_wheel_load":
                 if value.shape[0] != n_t:
-                    raise ValueError(f"SimulationResult.{f.name}: axis 0 has length "
+                    raise InputError(f"SimulationResult.{f.name}: axis 0 has length "
                                      f"{value.shape[0]}, time has {n_t}")
                 value.setflags(write=False)
         object.__setattr__(self, "bridge_point_names", tuple(self.bridge_point_names))
@@ -127,54 +179,3 @@ class SimulationResult:
             raise InputError(f"bridge point {name!r} not in the result; have "
                              f"{list(self.bridge_point_names)}") from None
         return self.bridge_displacement[:, k], self.bridge_acceleration[:, k]
-
-
-_ARRAY_FIELDS = tuple(f.name for f in fields(SimulationResult)
-                      if f.name not in ("solver", "bridge_point_names", "scenario_text",
-                                        "seed", "versions", "wall_time"))
-
-
-def write_result(path, result: SimulationResult) -> Path:
-    """Write a result to HDF5 atomically (temporary file, then rename)."""
-    import h5py
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".h5", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as h5:
-            for name in _ARRAY_FIELDS:
-                h5.create_dataset(name, data=np.asarray(getattr(result, name)),
-                                  compression="gzip", compression_opts=4)
-            h5.attrs["solver"] = result.solver
-            h5.attrs["bridge_point_names"] = json.dumps(list(result.bridge_point_names))
-            h5.attrs["scenario_text"] = result.scenario_text
-            h5.attrs["seed"] = json.dumps(result.seed)
-            h5.attrs["versions"] = json.dumps(result.versions)
-            h5.attrs["wall_time"] = result.wall_time
-            h5.attrs["format"] = "vbi-exudyn result 1"
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
-
-
-def read_result(path) -> SimulationResult:
-    """Read a result written by :func:`write_result`."""
-    import h5py
-
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such result file")
-    with h5py.File(path, "r") as h5:
-        arrays = {name: h5[name][()] for name in _ARRAY_FIELDS}
-        return SimulationResult(
-            solver=str(h5.attrs["solver"]),
-            bridge_point_names=tuple(json.loads(h5.attrs["bridge_point_names"])),
-            scenario_text=str(h5.attrs["scenario_text"]),
-            seed=json.loads(h5.attrs["seed"]),
-            versions=json.loads(h5.attrs["versions"]),
-            wall_time=float(h5.attrs["wall_time"]),
-            **arrays)

@@ -22,11 +22,12 @@ reports every step where a wheel unloads (P ≤ 0) or the lateral force exceeds 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.result import SimulationResult
+from vbi_exudyn.results.result import SimulationResult
 
 
 @dataclass(frozen=True)
@@ -104,13 +105,15 @@ def derailment_factor(result: SimulationResult) -> np.ndarray:
     P = result.wheel_normal_force
     Q = np.abs(result.wheelset_lateral_force)[..., None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(P > 0, Q / P, np.nan)
+        factor: np.ndarray = np.where(P > 0, Q / P, np.nan)
+    return factor
 
 
 def offload_factor(result: SimulationResult) -> np.ndarray:
     """(P_static − P) / P_static per wheel, shape (n_t, n_vehicles, n_axles, 2)."""
     static = result.static_wheel_load[None]
-    return (static - result.wheel_normal_force) / static
+    factor: np.ndarray = (static - result.wheel_normal_force) / static
+    return factor
 
 
 def contact_events(result: SimulationResult, mu: float = 0.3,
@@ -149,7 +152,7 @@ def _peak(values: np.ndarray, mask: np.ndarray) -> float:
 
 
 def safety_summary(result: SimulationResult, limits: Limits = Limits(), mu: float = 0.3,
-                   span: float | None = None, on_bridge_only: bool = True) -> dict:
+                   span: float | None = None, on_bridge_only: bool = True) -> dict[str, Any]:
     """Peaks of every index with its limit and whether it holds (a JSON-ready dict).
 
     An index that is undefined because a judged wheel unloaded (Q/P with P <= 0) has
@@ -161,11 +164,11 @@ def safety_summary(result: SimulationResult, limits: Limits = Limits(), mu: floa
         Bridge span [m] for the L/800 deflection check (skipped if None).
     """
     judged = _judged(result, on_bridge_only)
-    vehicle_on = judged.any(axis=-1)                         # (n_t, n_vehicles)
+    vehicle_on = np.asarray(judged.any(axis=-1))             # (n_t, n_vehicles)
     wheel_mask = np.broadcast_to(judged[..., None], result.wheel_normal_force.shape)
-    out = {}
+    out: dict[str, Any] = {}
 
-    def entry(name, value, limit, unit):
+    def entry(name: str, value: float, limit: float | None, unit: str) -> None:
         if not np.isfinite(value):  # Q/P where a judged wheel unloaded (P <= 0)
             out[name] = {"peak": None, "limit": limit, "unit": unit, "ok": False,
                          "note": "undefined: a wheel unloaded (P <= 0), see contact_events"}

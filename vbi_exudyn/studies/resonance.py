@@ -1,6 +1,6 @@
 """Predicted resonance speeds of a train on a bridge (bridge modes and vehicle bounce).
 
-Used by the sweeps (:mod:`vbi_exudyn.sweep`) to mark the paper's critical speeds on
+Used by the sweeps (:mod:`vbi_exudyn.studies.sweep`) to mark the paper's critical speeds on
 Fig. 5; formulas and sources in :class:`ResonanceSpeeds`.
 """
 from __future__ import annotations
@@ -9,6 +9,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from vbi_exudyn.problem import AnyTrain, SprungMassTrain, VBIProblem
+from vbi_exudyn.vehicles.modes import vehicle_modes
+from vbi_exudyn.vehicles.trains import HSLMTrain, Train
+
+__all__ = ["ResonanceSpeeds", "regular_spacing", "resonance_speeds"]
 
 
 @dataclass(frozen=True)
@@ -67,16 +73,13 @@ class ResonanceSpeeds:
         return f"{bridge}\n{vehicle}"
 
 
-def regular_spacing(train) -> float | None:
+def regular_spacing(train: AnyTrain) -> float | None:
     """The distance at which a train's loads repeat [m], or None.
 
     The coach length D of an HSLM-A train; the front-to-front distance of the vehicles of
-    a :class:`~vbi_exudyn.train.Train` or of the contact points of a sprung-mass train
+    a :class:`~vbi_exudyn.vehicles.trains.Train` or of the contact points of a sprung-mass train
     when it is the same for every pair (at least two vehicles).
     """
-    from vbi_exudyn.problem import SprungMassTrain
-    from vbi_exudyn.train import HSLMTrain, Train
-
     if isinstance(train, HSLMTrain):
         return float(train.coach_length)
     if isinstance(train, Train):
@@ -90,11 +93,7 @@ def regular_spacing(train) -> float | None:
     return None
 
 
-def _bounce_frequency(train) -> float | None:
-    from vbi_exudyn.problem import SprungMassTrain
-    from vbi_exudyn.train import Train
-    from vbi_exudyn.vehicle_modes import vehicle_modes
-
+def _bounce_frequency(train: AnyTrain) -> float | None:
     if isinstance(train, Train):
         return vehicle_modes(train.vehicles[0]).find("car-body bounce").frequency_hz
     if isinstance(train, SprungMassTrain):
@@ -103,7 +102,7 @@ def _bounce_frequency(train) -> float | None:
     return None
 
 
-def resonance_speeds(problem, n_modes: int = 3) -> ResonanceSpeeds:
+def resonance_speeds(problem: VBIProblem, n_modes: int = 3) -> ResonanceSpeeds:
     """Predicted resonance speeds of a problem's train on its bridge
     (:class:`ResonanceSpeeds`; the first ``n_modes`` vertical modes of its modal basis)."""
     vertical = problem.bridge.modes_of_class("vertical")[:n_modes]

@@ -2,7 +2,7 @@
 
 This module knows nothing of Exudyn: it turns a problem and a time into the data of the
 position-level contact constraints, so that the Exudyn engine
-(:mod:`vbi_exudyn.exudyn_solver`) only copies arrays into its constraint objects, and the
+(:mod:`vbi_exudyn.solvers.exudyn.solver`) only copies arrays into its constraint objects, and the
 constraint drift of a result can be checked independently.
 
 Constraints (problem.py, DESIGN.md)

@@ -7,7 +7,7 @@ wheel sees r'(x) v and r''(x) v²). This module provides these three functions a
 derivatives for
 
 * a random profile sampled from a one-sided PSD (:func:`generate_irregularity`; spectra in
-  :mod:`vbi_exudyn.irregularity_spectra`);
+  :mod:`vbi_exudyn.track.spectra`);
 * a measured profile read from a CSV file (:func:`load_irregularity_csv`);
 * a perfect track (:func:`no_irregularity`);
 
@@ -24,52 +24,22 @@ since X forward, Z up and the axes are right-handed). Hence the rail profiles ar
 (:attr:`IrregularityAtPoints.rail_vertical_plus_y` / ``rail_vertical_minus_y``).
 Derivatives are with respect to x: r' [-], r'' [1/m].
 
-Spectral representation
------------------------
-A stationary Gaussian profile with one-sided PSD S(Ω) on the wavenumber band
-[Ω_min, Ω_max] = [2π/λ_max, 2π/λ_min] is sampled by the spectral representation
-(Shinozuka & Deodatis, Appl. Mech. Rev. 44 (1991))::
+The random profile of each direction is a cosine sum sampled from the spectrum
+(:mod:`vbi_exudyn.track.sampling`: method, streams, reproducibility).
 
-    r(x) = Σ_k a_k cos(Ω_k x + φ_k),   a_k = sqrt(2 S(Ω_k) ΔΩ),   ΔΩ = (Ω_max − Ω_min)/N
-
-with φ_k independent and uniform on [0, 2π). Its variance is Σ a_k²/2 = Σ S(Ω_k) ΔΩ ≈
-∫ S dΩ over the band. The wavenumbers are Ω_k = Ω_min + (k + u_k) ΔΩ, k = 0 … N−1:
-with ``random_frequencies=True`` (default) u_k is uniform on [0, 1), one random
-wavenumber inside each of the N equal strata, so the sum has NO period (the random
-perturbation of the frequencies proposed by Shinozuka & Jan, J. Sound Vib. 25 (1972));
-with ``random_frequencies=False`` u_k = 1/2 (midpoints) and the sum repeats its pattern
-every ``2π/ΔΩ = 2π N / (Ω_max − Ω_min)`` metres (2017 m for the
-default band 1–120 m and N = 2000), so a request longer than that is refused.
-Derivatives are exact: r' = −Σ a_k Ω_k sin(·), r'' = −Σ a_k Ω_k² cos(·).
-
-Randomness and reproducibility
-------------------------------
-Direction d (0 vertical, 1 alignment, 2 cross-level) draws from its own stream
-``numpy.random.Generator(PCG64(SeedSequence(seed, spawn_key=(d,))))``: first the N
-offsets u_k, then the N phases (the offsets are drawn even for the uniform grid, so both
-grids share phases). Directions are thus independent, and a given seed gives the same
-phases whatever the spectrum (common random numbers across a sweep). The wavenumbers,
-amplitudes and phases are bit-identical on every machine (PCG64 and SeedSequence are
-platform independent). Floating-point caveat: the EVALUATED profile goes through libm
-cos/sin (numpy may use different SIMD kernels on different CPUs) and BLAS matrix
-products, so values are bit-identical for the same seed on the same machine and numpy/
-BLAS build, and agree across machines to round-off (~1e-13 relative), not bit for bit.
-
-Evaluation speed
-----------------
-The cosine sum costs O(N) per point: about 9 ms for 40 points, N = 2000 and the three
-directions (numpy cos/sin take ~15 ns per element on the development machine), far too
+Evaluation
+----------
+The cosine sum costs O(N) per point (N = 2000 cosines per direction by default), too
 slow for a contact update every time step. :func:`generate_irregularity` therefore
-tabulates r, r', r'' once on a uniform grid (spacing ``table_spacing_m``, default λ_min/10;
-~0.12 s for 2.5 km) and evaluates a C2 piecewise quintic Hermite interpolant that matches
-r, r', r'' at the nodes; r' and r'' are the exact derivatives of the interpolated r, and
-the relative errors against the cosine sum are about 3e-8 (r), 1e-6 (r') and 3e-5 (r'')
-(tests bound them by 1e-6, 1e-5, 1e-4). Measured cost of one :meth:`TrackIrregularity.evaluate`
-call for 40 points, all three directions and orders: ≈ 13 µs (≈ 40 µs when some points lie
-inside the run-in ramp, where the product rule is applied; numpy 2.4, 2 cores). The table
-is built in blocks by the angle-addition identity
-cos(Ω(X+t)+φ) = cos(ΩX+φ)cos(Ωt) − sin(ΩX+φ)sin(Ωt), which turns the sum into matrix
-products. :meth:`TrackIrregularity.evaluate_exact` evaluates the cosine sum directly.
+tabulates r, r', r'' once on a uniform grid (spacing ``table_spacing_m``, default λ_min/10)
+and evaluates a C2 piecewise quintic Hermite interpolant that matches r, r', r'' at the
+nodes (:mod:`vbi_exudyn.track._tables`); r' and r'' are the exact derivatives of the
+interpolated r, and the relative errors against the cosine sum are about 3e-8 (r), 1e-6
+(r') and 3e-5 (r'') (tests bound them by 1e-6, 1e-5, 1e-4). Points inside the run-in ramp
+cost more (the product rule is applied). The table is built in blocks by the
+angle-addition identity cos(Ω(X+t)+φ) = cos(ΩX+φ)cos(Ωt) − sin(ΩX+φ)sin(Ωt), which turns
+the sum into matrix products. :meth:`TrackIrregularity.evaluate_exact` evaluates the
+cosine sum directly.
 
 Measured profiles
 -----------------
@@ -82,15 +52,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import numbers
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
+from vbi_exudyn._util.checks import check_integer, check_number, check_seed
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.irregularity_spectra import DIRECTIONS, TrackSpectrum, track_spectrum
+from vbi_exudyn.track._tables import _PiecewisePolynomialTable
+from vbi_exudyn.track.sampling import (
+    SpectralComponents,
+    check_band,
+    resolve_spectrum,
+    sample_spectral_components,
+)
+from vbi_exudyn.track.spectra import DIRECTIONS, TrackSpectrum
 
 __all__ = [
     "CSV_COLUMNS",
@@ -108,304 +87,7 @@ __all__ = [
 #: lateral alignment r_a, cross-level r_c (all metres).
 CSV_COLUMNS: tuple[str, str, str, str] = ("x_m", "vertical_m", "lateral_m", "cross_level_m")
 
-_BLOCK_POINTS = 256  # points per block of the angle-addition tabulation
-_DIRECT_CHUNK_POINTS = 2048  # points per chunk of the direct cosine sum
 _MIN_CSV_ROWS = 4
-
-
-# ----------------------------------------------------------------------------- checks
-def _check_finite(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-        raise InputError(f"{name}: must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _check_positive(name: str, value, unit: str = "m") -> float:
-    value = _check_finite(name, value)
-    if value <= 0.0:
-        raise InputError(f"{name}: must be > 0 {unit}, got {value!r}")
-    return value
-
-
-def _check_positive_int(name: str, value) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value <= 0:
-        raise InputError(f"{name}: must be a positive integer, got {value!r}")
-    return int(value)
-
-
-def _check_seed(seed) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
-        raise InputError(f"seed: must be a non-negative integer, got {seed!r}")
-    return int(seed)
-
-
-def _check_band(min_wavelength_m, max_wavelength_m) -> tuple[float, float]:
-    min_wavelength_m = _check_positive("min_wavelength_m", min_wavelength_m)
-    max_wavelength_m = _check_positive("max_wavelength_m", max_wavelength_m)
-    if not min_wavelength_m < max_wavelength_m:
-        raise InputError(
-            f"max_wavelength_m: the wavelength band is empty or inverted "
-            f"(min_wavelength_m = {min_wavelength_m} m, max_wavelength_m = {max_wavelength_m} m)"
-        )
-    return min_wavelength_m, max_wavelength_m
-
-
-def _resolve_spectrum(spectrum) -> TrackSpectrum:
-    if isinstance(spectrum, TrackSpectrum):
-        return spectrum
-    return track_spectrum(spectrum)
-
-
-def _freeze(array: np.ndarray) -> np.ndarray:
-    array = np.ascontiguousarray(array, dtype=float)
-    array.setflags(write=False)
-    return array
-
-
-# ------------------------------------------------------------------ spectral sampling
-@dataclass(frozen=True, eq=False)
-class SpectralComponents:
-    """Cosine sum r(x) = Σ_k a_k cos(Ω_k x + φ_k) of one irregularity direction.
-
-    Attributes
-    ----------
-    direction : str
-        ``"vertical"``, ``"alignment"`` or ``"cross_level"``.
-    wavenumbers_rad_per_m : numpy.ndarray
-        Ω_k [rad/m], shape (N,), increasing.
-    amplitudes_m : numpy.ndarray
-        a_k = sqrt(2 S(Ω_k) ΔΩ) [m], shape (N,).
-    phases_rad : numpy.ndarray
-        φ_k [rad], shape (N,), uniform on [0, 2π).
-    wavenumber_step_rad_per_m : float
-        ΔΩ [rad/m], width of each wavenumber stratum.
-    """
-
-    direction: str
-    wavenumbers_rad_per_m: np.ndarray
-    amplitudes_m: np.ndarray
-    phases_rad: np.ndarray
-    wavenumber_step_rad_per_m: float
-
-    @property
-    def variance_m2(self) -> float:
-        """Ensemble (and long-record) variance Σ a_k²/2 [m²]."""
-        return float(0.5 * np.sum(self.amplitudes_m**2))
-
-    @property
-    def repeat_length_m(self) -> float:
-        """2π/ΔΩ [m]: period of the midpoint-grid sum; beyond it a jittered sum adds no
-        new spectral resolution."""
-        return 2.0 * math.pi / self.wavenumber_step_rad_per_m
-
-    def derivatives(self, x_m) -> np.ndarray:
-        """r, r', r'' by direct summation (exact up to round-off).
-
-        Parameters
-        ----------
-        x_m : float or array_like
-            Positions [m].
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape (3, *x.shape): r [m], r' [-], r'' [1/m].
-        """
-        x = np.asarray(x_m, dtype=float)
-        flat = x.ravel()
-        omega = self.wavenumbers_rad_per_m
-        weights = np.stack(
-            [self.amplitudes_m, self.amplitudes_m * omega, self.amplitudes_m * omega**2]
-        )
-        out = np.empty((3, flat.size))
-        for begin in range(0, flat.size, _DIRECT_CHUNK_POINTS):
-            chunk = flat[begin:begin + _DIRECT_CHUNK_POINTS]
-            phase = np.multiply.outer(chunk, omega)
-            phase += self.phases_rad
-            cosine = np.cos(phase)
-            sine = np.sin(phase)
-            out[0, begin:begin + chunk.size] = cosine @ weights[0]
-            out[1, begin:begin + chunk.size] = -(sine @ weights[1])
-            out[2, begin:begin + chunk.size] = -(cosine @ weights[2])
-        return out.reshape((3,) + x.shape)
-
-    def on_uniform_grid(self, x_begin_m: float, spacing_m: float, n_points: int,
-                        n_orders: int = 3) -> np.ndarray:
-        """r and its derivatives at x_begin + j·spacing, j = 0 … n_points−1.
-
-        Uses the angle-addition identity block by block (matrix products), about two
-        orders of magnitude faster than :meth:`derivatives` for long grids; agrees with it
-        to round-off (~1e-13 relative).
-
-        Parameters
-        ----------
-        x_begin_m : float
-            First grid position [m].
-        spacing_m : float
-            Grid spacing [m], > 0.
-        n_points : int
-            Number of grid points, > 0.
-        n_orders : int, optional
-            1 (r only), 2 (r, r') or 3 (r, r', r''; default).
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape (n_orders, n_points).
-        """
-        x_begin_m = _check_finite("x_begin_m", x_begin_m)
-        spacing_m = _check_positive("spacing_m", spacing_m)
-        n_points = _check_positive_int("n_points", n_points)
-        if n_orders not in (1, 2, 3):
-            raise InputError(f"n_orders: must be 1, 2 or 3, got {n_orders!r}")
-        omega = self.wavenumbers_rad_per_m
-        amplitude = self.amplitudes_m
-        block = min(_BLOCK_POINTS, n_points)
-        n_blocks = -(-n_points // block)
-        block_start = x_begin_m + np.arange(n_blocks) * (block * spacing_m)
-        block_phase = np.multiply.outer(block_start, omega)
-        block_phase += self.phases_rad
-        cos_block, sin_block = np.cos(block_phase), np.sin(block_phase)
-        offset_phase = np.multiply.outer(omega, np.arange(block) * spacing_m)
-        offset_basis = np.concatenate([np.cos(offset_phase), np.sin(offset_phase)])
-        # cos(θ+τ) = cosθ cosτ − sinθ sinτ;  sin(θ+τ) = sinθ cosτ + cosθ sinτ
-        left_factors = (
-            (cos_block * amplitude, -sin_block * amplitude),
-            (-sin_block * (amplitude * omega), -cos_block * (amplitude * omega)),
-            (-cos_block * (amplitude * omega**2), sin_block * (amplitude * omega**2)),
-        )
-        out = np.empty((n_orders, n_blocks * block))
-        for order in range(n_orders):
-            left = np.concatenate(left_factors[order], axis=1)
-            out[order] = (left @ offset_basis).ravel()
-        return out[:, :n_points]
-
-
-def sample_spectral_components(spectrum, direction: str, *, seed: int,
-                               min_wavelength_m: float = 1.0, max_wavelength_m: float = 120.0,
-                               n_frequencies: int = 2000,
-                               random_frequencies: bool = True) -> SpectralComponents:
-    """Sample the cosine sum of one direction from a spectrum.
-
-    Parameters
-    ----------
-    spectrum : str or TrackSpectrum
-        Spectrum name (``"german_low"``, ``"german_high"``, ``"fra_1"`` … ``"fra_6"``) or
-        spectrum object.
-    direction : {"vertical", "alignment", "cross_level"}
-        Direction; selects the PSD and the random stream (see module docstring).
-    seed : int
-        Non-negative seed of the PCG64 generator.
-    min_wavelength_m, max_wavelength_m : float, optional
-        Wavelength band [m], 0 < λ_min < λ_max (default 1–120 m).
-    n_frequencies : int, optional
-        Number N of cosines (default 2000).
-    random_frequencies : bool, optional
-        One random wavenumber per stratum (default, aperiodic) or stratum midpoints
-        (periodic with period 2π/ΔΩ).
-
-    Returns
-    -------
-    SpectralComponents
-    """
-    spectrum = _resolve_spectrum(spectrum)
-    if direction not in DIRECTIONS:
-        raise InputError(
-            f"direction: unknown irregularity direction {direction!r}; "
-            f"expected one of {', '.join(DIRECTIONS)}"
-        )
-    min_wavelength_m, max_wavelength_m = _check_band(min_wavelength_m, max_wavelength_m)
-    n_frequencies = _check_positive_int("n_frequencies", n_frequencies)
-    seed = _check_seed(seed)
-    omega_min = 2.0 * math.pi / max_wavelength_m
-    omega_max = 2.0 * math.pi / min_wavelength_m
-    step = (omega_max - omega_min) / n_frequencies
-    stream = np.random.SeedSequence(seed, spawn_key=(DIRECTIONS.index(direction),))
-    generator = np.random.Generator(np.random.PCG64(stream))
-    offsets = generator.random(n_frequencies)
-    phases = 2.0 * math.pi * generator.random(n_frequencies)
-    if not random_frequencies:
-        offsets = np.full(n_frequencies, 0.5)
-    omega = omega_min + (np.arange(n_frequencies) + offsets) * step
-    amplitudes = np.sqrt(2.0 * spectrum.psd(direction, omega) * step)
-    return SpectralComponents(
-        direction=direction,
-        wavenumbers_rad_per_m=_freeze(omega),
-        amplitudes_m=_freeze(amplitudes),
-        phases_rad=_freeze(phases),
-        wavenumber_step_rad_per_m=step,
-    )
-
-
-# ----------------------------------------------------------------- piecewise tables
-@dataclass(frozen=True, eq=False)
-class _PiecewisePolynomialTable:
-    """r, r', r'' of the three directions as polynomials in s = x − breaks[i].
-
-    ``coefficients[i, k, 3 * order + direction]`` multiplies s**k in interval i for the
-    given derivative order and direction; each order's polynomial is the exact derivative
-    of the previous one. The layout makes one evaluation a gather plus one batched
-    matrix product.
-    """
-
-    breaks_m: np.ndarray  # (n_intervals + 1,)
-    coefficients: np.ndarray  # (n_intervals, n_powers, 3 orders * 3 directions)
-    _interior_breaks_m: np.ndarray = field(init=False, repr=False)
-    _powers: np.ndarray = field(init=False, repr=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "_interior_breaks_m", _freeze(self.breaks_m[1:-1]))
-        object.__setattr__(self, "_powers", np.arange(self.coefficients.shape[1]))
-
-    @classmethod
-    def from_polynomials(cls, breaks_m: np.ndarray, value_coefficients: np.ndarray):
-        """value_coefficients: (n_intervals, n_powers, 3 directions), ascending powers of s."""
-        n_intervals, n_powers, n_directions = value_coefficients.shape
-        power = np.arange(n_powers)
-        by_order = np.zeros((n_intervals, n_powers, 3, n_directions))
-        by_order[:, :, 0] = value_coefficients
-        by_order[:, : n_powers - 1, 1] = value_coefficients[:, 1:] * power[1:, None]
-        by_order[:, : n_powers - 2, 2] = (
-            value_coefficients[:, 2:] * (power[2:] * (power[2:] - 1))[:, None]
-        )
-        return cls(
-            breaks_m=_freeze(breaks_m),
-            coefficients=_freeze(by_order.reshape(n_intervals, n_powers, 3 * n_directions)),
-        )
-
-    @classmethod
-    def quintic_hermite(cls, nodes_m: np.ndarray, node_derivatives: np.ndarray):
-        """C2 quintic Hermite interpolant of r, r', r'' given at the nodes.
-
-        node_derivatives: (3 orders, n_nodes, 3 directions).
-        """
-        width = np.diff(nodes_m)[:, None]
-        f0, f1 = node_derivatives[0, :-1], node_derivatives[0, 1:]
-        d0, d1 = width * node_derivatives[1, :-1], width * node_derivatives[1, 1:]
-        s0, s1 = width**2 * node_derivatives[2, :-1], width**2 * node_derivatives[2, 1:]
-        # coefficients in t = s / width of the quintic Hermite basis
-        in_t = np.stack([
-            f0,
-            d0,
-            0.5 * s0,
-            -10.0 * f0 - 6.0 * d0 - 1.5 * s0 + 10.0 * f1 - 4.0 * d1 + 0.5 * s1,
-            15.0 * f0 + 8.0 * d0 + 1.5 * s0 - 15.0 * f1 + 7.0 * d1 - s1,
-            -6.0 * f0 - 3.0 * d0 - 0.5 * s0 + 6.0 * f1 - 3.0 * d1 + 0.5 * s1,
-        ], axis=1)
-        in_s = in_t / width[:, :, None] ** np.arange(6)[None, :, None]
-        return cls.from_polynomials(nodes_m, in_s)
-
-    @property
-    def x_range_m(self) -> tuple[float, float]:
-        return float(self.breaks_m[0]), float(self.breaks_m[-1])
-
-    def __call__(self, x_flat: np.ndarray) -> np.ndarray:
-        """(3 directions, 3 orders, n) at the positions x_flat (inside the range)."""
-        interval = np.searchsorted(self._interior_breaks_m, x_flat, side="right")
-        local = x_flat - self.breaks_m[interval]
-        powers = local[:, None] ** self._powers
-        products = powers[:, None, :] @ self.coefficients.take(interval, axis=0)
-        return products.reshape(-1, 3, 3).transpose(2, 1, 0)
 
 
 # -------------------------------------------------------------------------- ramp
@@ -429,16 +111,18 @@ class RunInRamp:
     start_m: float
     length_m: float
 
-    def __post_init__(self):
-        object.__setattr__(self, "start_m", _check_finite("ramp_start_m", self.start_m))
-        object.__setattr__(self, "length_m", _check_positive("ramp_length_m", self.length_m))
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "start_m",
+                           check_number(self.start_m, "finite", "ramp_start_m"))
+        object.__setattr__(self, "length_m",
+                           check_number(self.length_m, "positive", "ramp_length_m"))
 
     @property
     def end_m(self) -> float:
         """start_m + length_m [m]."""
         return self.start_m + self.length_m
 
-    def window(self, x_m) -> np.ndarray:
+    def window(self, x_m: ArrayLike) -> np.ndarray:
         """w, w' [1/m], w'' [1/m²] at x_m; shape (3, *x.shape)."""
         x = np.asarray(x_m, dtype=float)
         t = (x - self.start_m) * (1.0 / self.length_m)
@@ -461,7 +145,7 @@ class IrregularityAtPoints:
     ----------
     derivatives : numpy.ndarray
         Shape (3 directions, 3 orders, *x.shape): directions in the order of
-        :data:`~vbi_exudyn.irregularity_spectra.DIRECTIONS` (vertical r_v, alignment r_a,
+        :data:`~vbi_exudyn.track.spectra.DIRECTIONS` (vertical r_v, alignment r_a,
         cross-level r_c), orders (r [m], r' [-], r'' [1/m]).
     """
 
@@ -522,7 +206,7 @@ class TrackIrregularity:
     _table: _PiecewisePolynomialTable | None = field(default=None, repr=False)
 
     # ---- evaluation
-    def _positions(self, x_m) -> tuple[np.ndarray, np.ndarray, float, float]:
+    def _positions(self, x_m: ArrayLike) -> tuple[np.ndarray, np.ndarray, float, float]:
         x = np.asarray(x_m, dtype=float)
         flat = x.ravel()
         if not flat.size:
@@ -556,7 +240,7 @@ class TrackIrregularity:
         out[:, 2] = w2 * r + 2.0 * w1 * r1 + w * r2
         return out
 
-    def evaluate(self, x_m) -> IrregularityAtPoints:
+    def evaluate(self, x_m: ArrayLike) -> IrregularityAtPoints:
         """r, r', r'' of all three directions at x_m (fast, tabulated).
 
         Parameters
@@ -577,7 +261,7 @@ class TrackIrregularity:
         raw = self._apply_ramp(raw, flat, x_min, x_max)
         return IrregularityAtPoints(raw.reshape((3, 3) + x.shape))
 
-    def evaluate_exact(self, x_m) -> IrregularityAtPoints:
+    def evaluate_exact(self, x_m: ArrayLike) -> IrregularityAtPoints:
         """As :meth:`evaluate`, but summing the cosines directly (generated profiles;
         other profiles fall back to :meth:`evaluate`). Slow: O(N) per point."""
         if self.spectral_components is None:
@@ -587,19 +271,19 @@ class TrackIrregularity:
         raw = self._apply_ramp(raw, flat, x_min, x_max)
         return IrregularityAtPoints(raw.reshape((3, 3) + x.shape))
 
-    def vertical(self, x_m, order: int = 0) -> np.ndarray:
+    def vertical(self, x_m: ArrayLike, order: int = 0) -> np.ndarray:
         """Vertical profile r_v [m] (order 0), r_v' [-] (1) or r_v'' [1/m] (2) at x_m."""
         return self.evaluate(x_m).vertical[_check_order(order)]
 
-    def alignment(self, x_m, order: int = 0) -> np.ndarray:
+    def alignment(self, x_m: ArrayLike, order: int = 0) -> np.ndarray:
         """Alignment r_a [m] (order 0), r_a' [-] (1) or r_a'' [1/m] (2) at x_m."""
         return self.evaluate(x_m).alignment[_check_order(order)]
 
-    def cross_level(self, x_m, order: int = 0) -> np.ndarray:
+    def cross_level(self, x_m: ArrayLike, order: int = 0) -> np.ndarray:
         """Cross-level r_c [m] (order 0), r_c' [-] (1) or r_c'' [1/m] (2) at x_m."""
         return self.evaluate(x_m).cross_level[_check_order(order)]
 
-    def rail_vertical(self, x_m, side: int, order: int = 0) -> np.ndarray:
+    def rail_vertical(self, x_m: ArrayLike, side: int, order: int = 0) -> np.ndarray:
         """Vertical irregularity of one rail: r_v + side·r_c/2 and its derivatives.
 
         Parameters
@@ -617,7 +301,7 @@ class TrackIrregularity:
         profile = at.rail_vertical_plus_y if side == 1 else at.rail_vertical_minus_y
         return profile[_check_order(order)]
 
-    def with_run_in_ramp(self, ramp_start_m: float, ramp_length_m: float) -> "TrackIrregularity":
+    def with_run_in_ramp(self, ramp_start_m: float, ramp_length_m: float) -> TrackIrregularity:
         """Copy of this profile faded in by a :class:`RunInRamp` (replaces any ramp).
 
         Parameters
@@ -643,7 +327,8 @@ def no_irregularity() -> TrackIrregularity:
     return TrackIrregularity(description="no irregularity", x_range_m=None)
 
 
-def generate_irregularity(spectrum, *, x_begin_m: float, length_m: float, seed: int,
+def generate_irregularity(spectrum: str | TrackSpectrum, *, x_begin_m: float, length_m: float,
+                          seed: int,
                           min_wavelength_m: float = 1.0, max_wavelength_m: float = 120.0,
                           n_frequencies: int = 2000, random_frequencies: bool = True,
                           table_spacing_m: float | None = None) -> TrackIrregularity:
@@ -653,14 +338,14 @@ def generate_irregularity(spectrum, *, x_begin_m: float, length_m: float, seed: 
     ----------
     spectrum : str or TrackSpectrum
         ``"german_low"``, ``"german_high"``, ``"fra_1"`` … ``"fra_6"``, or a spectrum
-        object (:mod:`vbi_exudyn.irregularity_spectra`).
+        object (:mod:`vbi_exudyn.track.spectra`).
     x_begin_m : float
         First position of the profile [m] (e.g. minus the run-in length).
     length_m : float
         Length of track covered [m], > 0; the profile is defined on
         [x_begin_m, x_begin_m + length_m].
     seed : int
-        Non-negative seed; same seed, same profile (see module docstring).
+        Non-negative seed; same seed, same profile (streams: :mod:`vbi_exudyn.track.sampling`).
     min_wavelength_m, max_wavelength_m : float, optional
         Wavelength band [m], 0 < λ_min < λ_max (default 1–120 m).
     n_frequencies : int, optional
@@ -677,15 +362,15 @@ def generate_irregularity(spectrum, *, x_begin_m: float, length_m: float, seed: 
     -------
     TrackIrregularity
     """
-    spectrum = _resolve_spectrum(spectrum)
-    min_wavelength_m, max_wavelength_m = _check_band(min_wavelength_m, max_wavelength_m)
-    x_begin_m = _check_finite("x_begin_m", x_begin_m)
-    length_m = _check_positive("length_m", length_m)
-    n_frequencies = _check_positive_int("n_frequencies", n_frequencies)
-    seed = _check_seed(seed)
+    spectrum = resolve_spectrum(spectrum)
+    min_wavelength_m, max_wavelength_m = check_band(min_wavelength_m, max_wavelength_m)
+    x_begin_m = check_number(x_begin_m, "finite", "x_begin_m")
+    length_m = check_number(length_m, "positive", "length_m")
+    n_frequencies = check_integer(n_frequencies, "n_frequencies", minimum=1)
+    seed = check_seed(seed)
     if table_spacing_m is None:
         table_spacing_m = min_wavelength_m / 10.0
-    table_spacing_m = _check_positive("table_spacing_m", table_spacing_m)
+    table_spacing_m = check_number(table_spacing_m, "positive", "table_spacing_m")
     if table_spacing_m > min_wavelength_m / 4.0:
         raise InputError(
             f"table_spacing_m: {table_spacing_m} m is coarser than min_wavelength_m/4 = "
@@ -709,7 +394,8 @@ def generate_irregularity(spectrum, *, x_begin_m: float, length_m: float, seed: 
     nodes = x_begin_m + spacing * np.arange(n_intervals + 1)
     nodes[-1] = x_begin_m + length_m
     node_derivatives = np.stack(
-        [component.on_uniform_grid(x_begin_m, spacing, n_intervals + 1) for component in components],
+        [component.on_uniform_grid(x_begin_m, spacing, n_intervals + 1)
+         for component in components],
         axis=-1,
     )
     table = _PiecewisePolynomialTable.quintic_hermite(nodes, node_derivatives)
@@ -726,7 +412,7 @@ def generate_irregularity(spectrum, *, x_begin_m: float, length_m: float, seed: 
     )
 
 
-def load_irregularity_csv(path) -> TrackIrregularity:
+def load_irregularity_csv(path: str | os.PathLike[str]) -> TrackIrregularity:
     """Measured profile from a CSV file, interpolated by C2 cubic splines.
 
     Parameters

@@ -73,11 +73,12 @@ depends strongly on the longest wavelength kept (λ_max).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
 
 __all__ = [
@@ -134,7 +135,7 @@ def _check_direction(direction: str) -> int:
     return DIRECTIONS.index(direction)
 
 
-def _as_wavenumbers(wavenumber_rad_per_m) -> np.ndarray:
+def _as_wavenumbers(wavenumber_rad_per_m: ArrayLike) -> np.ndarray:
     wavenumber = np.asarray(wavenumber_rad_per_m, dtype=float)
     if not np.all(np.isfinite(wavenumber)) or np.any(wavenumber <= 0.0):
         raise InputError("wavenumber_rad_per_m: every wavenumber must be finite and > 0 rad/m")
@@ -176,7 +177,7 @@ class TrackSpectrum:
     roll_off_wavenumber_rad_per_m: float = 0.0
     fra_factor: float = 1.0
 
-    def psd(self, direction: str, wavenumber_rad_per_m) -> np.ndarray:
+    def psd(self, direction: str, wavenumber_rad_per_m: ArrayLike) -> np.ndarray:
         """One-sided PSD S(Ω) of one direction.
 
         Parameters
@@ -211,7 +212,8 @@ class TrackSpectrum:
             return k * a_a * cutoff2 / (omega2 * (omega2 + cutoff2))
         return 4.0 * k * a_v * cutoff2 / ((omega2 + cutoff2) * (omega2 + cross2))
 
-    def cross_level_angle_psd(self, wavenumber_rad_per_m, half_spacing_m: float) -> np.ndarray:
+    def cross_level_angle_psd(self, wavenumber_rad_per_m: ArrayLike,
+                              half_spacing_m: float) -> np.ndarray:
         """PSD of the cross-level angle θ = r_c / (2 half_spacing) [rad²/(rad/m)].
 
         Parameters
@@ -222,9 +224,8 @@ class TrackSpectrum:
             Half the lateral distance over which r_c is measured [m] (0.75 m for the
             German spectra's rolling circles; 0.7465 m is half the contact spacing b0).
         """
-        if not (math.isfinite(half_spacing_m) and half_spacing_m > 0.0):
-            raise InputError("half_spacing_m: must be finite and > 0 m")
-        return self.psd("cross_level", wavenumber_rad_per_m) / (2.0 * half_spacing_m) ** 2
+        half = check_number(half_spacing_m, "positive", "half_spacing_m")
+        return self.psd("cross_level", wavenumber_rad_per_m) / (2.0 * half) ** 2
 
 
 def fra_spectrum(track_class: int) -> TrackSpectrum:

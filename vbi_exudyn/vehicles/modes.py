@@ -10,7 +10,7 @@ primary suspension, and the eigen-analysis shows the same. That leaves 19 DOF: c
 (5), bogies (2 × 5) and the four wheelset yaws.
 
 Frequencies are undamped: ``K φ = ω² M φ`` with the linear matrices of
-:func:`vbi_exudyn.vehicle.linear_matrices` (no gravity/preload geometric stiffness).
+:func:`vbi_exudyn.vehicles.vehicle.linear_matrices` (no gravity/preload geometric stiffness).
 
 Mode classification
 -------------------
@@ -37,19 +37,18 @@ import numpy as np
 import scipy.linalg
 
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.vehicle import (
+from vbi_exudyn.vehicles.dofs import (
     BODY_KEYS,
     DOF_LABELS,
     GRAVITY,
     N_DOF_VEHICLE,
-    SprungMassParameters,
-    VehicleParameters,
     body_dof_indices,
     dof_index,
-    linear_matrices,
-    load_vehicle,
-    static_equilibrium,
 )
+from vbi_exudyn.vehicles.library import load_vehicle
+from vbi_exudyn.vehicles.matrices import linear_matrices
+from vbi_exudyn.vehicles.parameters import SprungMassParameters, VehicleParameters
+from vbi_exudyn.vehicles.statics import static_equilibrium
 
 __all__ = [
     "HELD_WHEELSET_DOFS",
@@ -290,13 +289,13 @@ def classify_mode(shape: np.ndarray, mass_diagonal: np.ndarray,
         "bogie": sum(share[i] for b in bogies for i in b.values()),
         "wheelset": sum(share[i] for w in wheelsets for i in w.values()),
     }
-    group = max(group_share, key=group_share.get)
+    group = max(group_share, key=lambda name: group_share[name])
 
     if group == "carbody":
         lateral = share[car["y"]] + share[car["roll"]]
         candidates = {"bounce": share[car["z"]], "pitch": share[car["pitch"]],
                       "yaw": share[car["yaw"]], "lateral": lateral}
-        motion = max(candidates, key=candidates.get)
+        motion = max(candidates, key=lambda name: candidates[name])
         if motion != "lateral":
             return f"car-body {motion}", ""
         if share[car["roll"]] < _MINOR_SHARE * lateral:
@@ -313,7 +312,7 @@ def classify_mode(shape: np.ndarray, mass_diagonal: np.ndarray,
         kinds = {}
         for dof in ("y", "z", "roll", "pitch", "yaw"):
             kinds[dof] = share[bogies[0][dof]] + share[bogies[1][dof]]
-        motion = max(kinds, key=kinds.get)
+        motion = max(kinds, key=lambda name: kinds[name])
         names = {"y": "lateral", "z": "bounce", "roll": "roll", "pitch": "pitch", "yaw": "yaw"}
         a1, a2 = shape[bogies[0][motion]], shape[bogies[1][motion]]
         return f"bogie {names[motion]}", _phase(a1, a2)

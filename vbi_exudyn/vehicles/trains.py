@@ -50,14 +50,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vbi_exudyn.datafile import check_number
+from vbi_exudyn._util.arrays import frozen_array
+from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.vehicle import (
-    GRAVITY,
-    VehicleParameters,
-    load_vehicle_parameters,
-    static_equilibrium,
-)
+from vbi_exudyn.vehicles.dofs import GRAVITY
+from vbi_exudyn.vehicles.library import load_vehicle_parameters
+from vbi_exudyn.vehicles.models import MovingAxleLoad, RigidBodyVehicle, SprungMass
+from vbi_exudyn.vehicles.parameters import SprungMassParameters, VehicleParameters
+from vbi_exudyn.vehicles.statics import static_equilibrium
 
 __all__ = [
     "PAPER_VEHICLE_PITCH",
@@ -66,6 +66,8 @@ __all__ = [
     "HSLM_POWER_CAR_TO_END_COACH",
     "Train",
     "AxleLoads",
+    "SprungMassTrain",
+    "AnyTrain",
     "HSLMTrain",
     "paper_train",
     "hslm_a",
@@ -93,11 +95,6 @@ HSLM_A_TABLE: dict[int, tuple[int, float, float, float]] = {
 HSLM_POWER_CAR_AXLE_SPACINGS = (3.0, 11.0, 3.0)
 #: Distance from the power car's last axle to the end coach's first axle [m].
 HSLM_POWER_CAR_TO_END_COACH = 3.525
-
-
-def _readonly(array: np.ndarray) -> np.ndarray:
-    array.setflags(write=False)
-    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,8 +128,8 @@ class AxleLoads:
             raise InputError("positions: must start at 0 (the first axle) and not decrease")
         if not np.all(np.isfinite(loads)) or np.any(loads <= 0.0):
             raise InputError("loads: every axle load must be > 0")
-        object.__setattr__(self, "positions", _readonly(positions))
-        object.__setattr__(self, "loads", _readonly(loads))
+        object.__setattr__(self, "positions", frozen_array(positions))
+        object.__setattr__(self, "loads", frozen_array(loads))
 
     @property
     def n_axles(self) -> int:
@@ -152,6 +149,20 @@ class AxleLoads:
     def axle_x(self, x_first_axle: float) -> np.ndarray:
         """Global x of the axles when the first axle is at ``x_first_axle`` [m]."""
         return check_number(x_first_axle, "finite", "x_first_axle") - self.positions
+
+    @property
+    def axle_offsets(self) -> np.ndarray:
+        """Each axle is one 'vehicle' with one contact point: shape (n_axles, 1) [m]."""
+        return self.positions[:, None]
+
+    @property
+    def vehicle_offsets(self) -> np.ndarray:
+        """Reference point of every 'vehicle' (axle) behind the first axle [m]."""
+        return np.asarray(self.positions, dtype=float)
+
+    def vehicle_models(self) -> tuple[MovingAxleLoad, ...]:
+        """One :class:`MovingAxleLoad` per axle."""
+        return tuple(MovingAxleLoad(float(p)) for p in self.loads)
 
 
 @dataclass(frozen=True, eq=False)
@@ -279,6 +290,16 @@ class Train:
                          for centre, v in zip(self.vehicle_centre_offsets, self.vehicles)])
 
     @property
+    def vehicle_offsets(self) -> np.ndarray:
+        """Reference point of every vehicle (its car-body centre) behind the front [m]."""
+        return self.vehicle_centre_offsets
+
+    def vehicle_models(self) -> tuple[RigidBodyVehicle, ...]:
+        """One :class:`RigidBodyVehicle` per vehicle (one model per distinct vehicle)."""
+        models: dict[int, RigidBodyVehicle] = {}
+        return tuple(models.setdefault(id(v), RigidBodyVehicle(v)) for v in self.vehicles)
+
+    @property
     def length(self) -> float:
         """Front of the first vehicle to the rear of the last [m]."""
         return float(self.vehicle_front_offsets[-1] + self.vehicles[-1].length)
@@ -300,6 +321,50 @@ class Train:
         offsets = self.axle_offsets.reshape(-1)
         return AxleLoads(name=self.name, positions=offsets - offsets[0],
                          loads=self.static_axle_loads(gravity).reshape(-1))
+
+
+@dataclass(frozen=True)
+class SprungMassTrain:
+    """Benchmark vehicles: sprung masses (1 or 2 DOF) with one contact point each.
+
+    Attributes
+    ----------
+    vehicles : tuple of SprungMassParameters
+    offsets : tuple of float
+        Contact point of each vehicle behind the train front [m] (first = 0 usually).
+    """
+
+    vehicles: tuple[SprungMassParameters, ...]
+    offsets: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if not self.vehicles or len(self.vehicles) != len(self.offsets):
+            raise InputError("SprungMassTrain: give one offset per vehicle (at least one)")
+        for i, v in enumerate(self.vehicles):
+            if not isinstance(v, SprungMassParameters):
+                raise InputError(f"SprungMassTrain.vehicles[{i}]: must be SprungMassParameters")
+
+    @property
+    def n_vehicles(self) -> int:
+        return len(self.vehicles)
+
+    @property
+    def axle_offsets(self) -> np.ndarray:
+        """(n_vehicles, 1) contact points behind the train front [m]."""
+        return np.asarray(self.offsets, dtype=float)[:, None]
+
+    @property
+    def vehicle_offsets(self) -> np.ndarray:
+        """Contact point of every vehicle behind the train front [m]."""
+        return np.asarray(self.offsets, dtype=float)
+
+    def vehicle_models(self) -> tuple[SprungMass, ...]:
+        """One :class:`SprungMass` per vehicle."""
+        return tuple(SprungMass(v) for v in self.vehicles)
+
+
+#: Any train a problem accepts: 31-DOF vehicles, sprung masses or moving axle loads.
+AnyTrain = Train | SprungMassTrain | AxleLoads
 
 
 def paper_train(n_vehicles: int, vehicle: VehicleParameters | None = None) -> Train:

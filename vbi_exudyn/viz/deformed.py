@@ -14,28 +14,41 @@ state the solver actually computed (the sample nearest to the instant asked for)
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from bridge_fem.figures import plot_deformed_shapes
+from bridge_fem.io import write_mesh, write_series
+from bridge_fem.modal import ModalBridge
+from bridge_fem.model import FEModel
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.results.result import SimulationResult
+
+__all__ = ["FIG4_PANELS", "check_model", "nodal_displacements", "nearest_samples",
+           "series_indices", "on_bridge_interval", "paper_instants", "vehicles_on_bridge",
+           "panel_title", "write_deformed_series", "write_fig4"]
 
 #: panels of the paper's Fig. 4 (a)-(f)
 FIG4_PANELS = 6
 
 
-def check_model(model, bridge) -> None:
-    """Raise InputError unless the FE ``model`` is the one ``bridge.phi`` was computed on
-    (same DOF count)."""
+def check_model(model: FEModel | None, bridge: ModalBridge) -> FEModel:
+    """``model``, or an InputError unless the FE ``model`` is the one ``bridge.phi`` was
+    computed on (same DOF count)."""
     if model is None:
         raise InputError("model: the FE model behind the modal bridge is needed "
                          "(problem.fe_model is None)")
     if bridge.phi.shape[0] != model.n_dof:
         raise InputError(f"model: has {model.n_dof} DOFs but the modal bridge's phi has "
                          f"{bridge.phi.shape[0]} rows (a different mesh)")
+    return model
 
 
-def nodal_displacements(bridge, result, indices) -> np.ndarray:
+def nodal_displacements(bridge: ModalBridge, result: SimulationResult,
+                        indices: Sequence[int] | np.ndarray) -> np.ndarray:
     """Nodal displacements u = Φ q at the result samples ``indices``.
 
     Parameters
@@ -61,7 +74,7 @@ def nodal_displacements(bridge, result, indices) -> np.ndarray:
     return q[indices] @ bridge.phi.T
 
 
-def nearest_samples(time, instants) -> np.ndarray:
+def nearest_samples(time: ArrayLike, instants: ArrayLike) -> np.ndarray:
     """Indices of the samples of ``time`` [s] nearest to each of ``instants`` [s]."""
     time = np.asarray(time, dtype=float)
     instants = np.atleast_1d(np.asarray(instants, dtype=float))
@@ -72,7 +85,7 @@ def nearest_samples(time, instants) -> np.ndarray:
     return np.where(instants - time[left] <= time[right] - instants, left, right)
 
 
-def series_indices(time, step: float) -> np.ndarray:
+def series_indices(time: ArrayLike, step: float) -> np.ndarray:
     """Samples every ``step`` seconds from the first to the last sample of ``time``.
 
     Frame k is the sample nearest to ``time[0] + k step`` (exactly that instant when
@@ -94,7 +107,7 @@ def series_indices(time, step: float) -> np.ndarray:
     return np.unique(nearest_samples(time, time[0] + step * np.arange(n_frames)))
 
 
-def on_bridge_interval(result) -> tuple[int, int]:
+def on_bridge_interval(result: SimulationResult) -> tuple[int, int]:
     """First and last sample at which any contact point is on the bridge."""
     on = np.asarray(result.on_bridge).reshape(result.time.size, -1).any(axis=1)
     if not on.any():
@@ -103,7 +116,7 @@ def on_bridge_interval(result) -> tuple[int, int]:
     return int(samples[0]), int(samples[-1])
 
 
-def paper_instants(result, n_panels: int = FIG4_PANELS) -> np.ndarray:
+def paper_instants(result: SimulationResult, n_panels: int = FIG4_PANELS) -> np.ndarray:
     """Samples for the paper's Fig. 4: ``n_panels`` instants evenly spaced while the train
     is on the bridge.
 
@@ -121,20 +134,21 @@ def paper_instants(result, n_panels: int = FIG4_PANELS) -> np.ndarray:
     return nearest_samples(result.time, t_in + k * (t_out - t_in) / (n_panels + 1))
 
 
-def vehicles_on_bridge(result, index: int) -> int:
+def vehicles_on_bridge(result: SimulationResult, index: int) -> int:
     """Number of vehicles with at least one contact point on the bridge at sample ``index``."""
     on = np.asarray(result.on_bridge[index])
     return int(on.reshape(on.shape[0], -1).any(axis=1).sum())
 
 
-def panel_title(result, index: int, label: str) -> str:
+def panel_title(result: SimulationResult, index: int, label: str) -> str:
     """'(a) t = 6.120 s, 3 vehicles on the bridge' for sample ``index``."""
     n = vehicles_on_bridge(result, index)
     return (f"({label}) t = {result.time[index]:.3f} s, {n} vehicle{'s' if n != 1 else ''} "
             "on the bridge")
 
 
-def write_deformed_series(out_dir, model, bridge, result, step: float) -> tuple[Path, Path]:
+def write_deformed_series(out_dir: str | Path, model: FEModel | None, bridge: ModalBridge,
+                          result: SimulationResult, step: float) -> tuple[Path, Path]:
     """Write ``<out_dir>/bridge.vtu`` (undeformed mesh) and the deformed-shape series
     ``<out_dir>/bridge_deformed.pvd`` with frames every ``step`` seconds [s] over the whole
     run (:func:`series_indices`; frame time = the sample's time).
@@ -143,9 +157,7 @@ def write_deformed_series(out_dir, model, bridge, result, step: float) -> tuple[
     -------
     (mesh path, pvd path)
     """
-    from bridge_fem.io import write_mesh, write_series
-
-    check_model(model, bridge)
+    model = check_model(model, bridge)
     indices = series_indices(result.time, step)
     out_dir = Path(out_dir)
     mesh = write_mesh(out_dir / "bridge.vtu", model)
@@ -156,13 +168,12 @@ def write_deformed_series(out_dir, model, bridge, result, step: float) -> tuple[
     return mesh, series
 
 
-def write_fig4(path, model, bridge, result, scale: float | None = None) -> Path:
+def write_fig4(path: str | Path, model: FEModel | None, bridge: ModalBridge,
+               result: SimulationResult, scale: float | None = None) -> Path:
     """The paper's Fig. 4 for a run: deformed bridge at the :func:`paper_instants`, one
     panel each, one amplification factor ``scale`` [-] for all (default: see
     :func:`bridge_fem.figures.plot_deformed_shapes`). Returns the PNG path."""
-    from bridge_fem.figures import plot_deformed_shapes
-
-    check_model(model, bridge)
+    model = check_model(model, bridge)
     indices = paper_instants(result)
     titles = [panel_title(result, i, chr(ord("a") + k)) for k, i in enumerate(indices)]
     written, _ = plot_deformed_shapes(model, nodal_displacements(bridge, result, indices),

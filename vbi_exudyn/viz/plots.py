@@ -1,39 +1,28 @@
-"""Report figures of VBI results (matplotlib, Agg backend: no display needed)."""
+"""Report figures of VBI results (object-oriented matplotlib: no backend is set).
+
+Every function takes plain values (results, arrays, numbers) and writes a PNG atomically
+through :func:`vbi_exudyn.viz.figures.save_figure`; none imports the studies.
+"""
 from __future__ import annotations
 
-import os
-import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from numpy.typing import ArrayLike
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from vbi_exudyn.results.points import midspan_point
+from vbi_exudyn.results.result import SimulationResult
+from vbi_exudyn.viz.figures import new_figure, save_figure
 
-from vbi_exudyn.result import SimulationResult  # noqa: E402
+__all__ = ["fig3", "overlay", "speed_sweep_figure"]
 
 #: index of the car-body z DOF in the 31-DOF vector (DESIGN.md order)
 _CARBODY_Z = 1
 
 
-def _save(fig, path) -> Path:
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-def _midspan_name(result: SimulationResult) -> str:
-    for name in ("midspan_centre_uz", "midspan_uz"):
-        if name in result.bridge_point_names:
-            return name
-    return result.bridge_point_names[0]
-
-
-def fig3(result: SimulationResult, path, title: str = "", lateral: bool = False) -> Path:
+def fig3(result: SimulationResult, path: str | Path, title: str = "",
+         lateral: bool = False) -> Path:
     """The panels of the paper's Fig. 3 for one run; writes a PNG.
 
     (a) midspan vertical displacement [mm]; (b) normal force of wheel 1 (front wheelset,
@@ -43,10 +32,10 @@ def fig3(result: SimulationResult, path, title: str = "", lateral: bool = False)
     vehicle's car-body lateral acceleration [m/s²].
     """
     t = result.time
-    midspan = _midspan_name(result)
+    midspan = midspan_point(result)
     uz, _ = result.bridge_point(midspan)
-    fig, axes = plt.subplots(6 if lateral else 4, 1, figsize=(8, 14 if lateral else 10),
-                             sharex=True)
+    fig = new_figure(8, 14 if lateral else 10)
+    axes = fig.subplots(6 if lateral else 4, 1, sharex=True)
     axes[0].plot(t, uz * 1e3)
     axes[0].set_ylabel(f"{midspan} [mm]")
     axes[1].plot(t, result.wheel_normal_force[:, 0, 0, 0] / 1e3)
@@ -75,16 +64,18 @@ def fig3(result: SimulationResult, path, title: str = "", lateral: bool = False)
     for ax in axes:
         ax.grid(True, lw=0.3)
     fig.suptitle(title or f"{result.solver}: first vehicle and midspan")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
-def overlay(results, path, labels=None) -> Path:
+def overlay(results: Sequence[SimulationResult], path: str | Path,
+            labels: Sequence[str] | None = None) -> Path:
     """Overlay of midspan displacement, wheel-1 force and car-body acceleration of several
     results (e.g. two solvers on the same problem); writes a PNG."""
     labels = labels or [r.solver for r in results]
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig = new_figure(8, 8)
+    axes = fig.subplots(3, 1, sharex=True)
     for result, label in zip(results, labels):
-        uz, _ = result.bridge_point(_midspan_name(result))
+        uz, _ = result.bridge_point(midspan_point(result))
         axes[0].plot(result.time, uz * 1e3, label=label)
         axes[1].plot(result.time, result.wheel_normal_force[:, 0, 0, 0] / 1e3, label=label)
         axes[2].plot(result.time, result.carbody_acceleration[:, 0, 0, 1], label=label)
@@ -95,55 +86,59 @@ def overlay(results, path, labels=None) -> Path:
     for ax in axes:
         ax.grid(True, lw=0.3)
         ax.legend(loc="upper right", fontsize=8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
-def speed_sweep_figure(sweep, records: tuple, prediction, path: Path) -> Path:
-    """The paper's Fig. 5 for a speed sweep (a :class:`~vbi_exudyn.sweep.Sweep`, its
-    case records and the :class:`~vbi_exudyn.resonance.ResonanceSpeeds` or None): (a) peak midspan vertical displacement [mm],
-    (b) peak car-body vertical acceleration of vehicle 1 [m/s²] against speed [km/h];
-    dashed lines at the predicted bridge resonance speeds, dotted at the vehicle's;
-    failed cases (if they have peaks) as red crosses. Written atomically (PNG)."""
-    from vbi_exudyn.sweep import SPEED_KEY
+def speed_sweep_figure(path: str | Path, speed_kmh: ArrayLike, midspan_uz: ArrayLike,
+                       carbody_az: ArrayLike, ok: ArrayLike, *,
+                       bridge_speeds_kmh: Sequence[float] = (),
+                       vehicle_speeds_kmh: Sequence[float] = (), title: str = "") -> Path:
+    """The paper's Fig. 5 for a speed sweep: (a) peak midspan vertical displacement [mm],
+    (b) peak car-body vertical acceleration of vehicle 1 [m/s²] against speed [km/h].
 
-    speed = np.array([r.case.value(SPEED_KEY) for r in records], dtype=float)
-    ok = np.array([r.status == "ok" for r in records])
-    has = np.array([r.peaks is not None for r in records])
-    panels = (("midspan_uz_max", 1e3, "(a) peak midspan vertical displacement",
-               "max |u_z| [mm]"),
-              ("carbody_az_max_vehicle1", 1.0,
-               "(b) peak car-body vertical acceleration of vehicle 1", "max |a_z| [m/s²]"))
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    Parameters
+    ----------
+    path : path
+        The PNG (written atomically).
+    speed_kmh : (n,) array
+        Train speed of each case [km/h].
+    midspan_uz, carbody_az : (n,) arrays
+        The two peaks of each case [m], [m/s²]; NaN where a case has none.
+    ok : (n,) bool array
+        Cases that succeeded; failed cases with peaks are drawn as red crosses.
+    bridge_speeds_kmh, vehicle_speeds_kmh : sequences of float
+        Predicted resonance speeds (:class:`~vbi_exudyn.studies.resonance.ResonanceSpeeds`),
+        drawn dashed (bridge modes) and dotted (vehicle bounce) where in range.
+    title : str
+    """
+    speed = np.asarray(speed_kmh, dtype=float)
+    ok = np.asarray(ok, dtype=bool)
+    peaks = (np.asarray(midspan_uz, dtype=float), np.asarray(carbody_az, dtype=float))
+    has = ~np.isnan(peaks[0])
+    panels = ((1e3, "(a) peak midspan vertical displacement", "max |u_z| [mm]"),
+              (1.0, "(b) peak car-body vertical acceleration of vehicle 1",
+               "max |a_z| [m/s²]"))
+    fig = new_figure(8, 7)
+    axes = fig.subplots(2, 1, sharex=True)
     lo, hi = speed.min(), speed.max()
-    for ax, (name, scale, title, label) in zip(axes, panels):
-        value = np.array([np.nan if r.peaks is None else r.peaks[name] for r in records]) * scale
+    for ax, values, (scale, label_title, label) in zip(axes, peaks, panels):
+        value = values * scale
         ax.plot(speed[ok], value[ok], "o-", ms=3, color="tab:blue", label="sweep")
         if np.any(has & ~ok):
             ax.plot(speed[has & ~ok], value[has & ~ok], "x", color="tab:red",
                     label="failed (rigid contact broken)")
-        if prediction is not None:
-            for n, v in enumerate(prediction.bridge_speeds_kmh, 1):
-                if lo <= v <= hi:
-                    ax.axvline(v, color="tab:green", ls="--", lw=1,
-                               label=f"bridge mode {n}: {v:.0f} km/h")
-            for i, v in enumerate(prediction.vehicle_speeds_kmh, 1):
-                if lo <= v <= hi:
-                    ax.axvline(v, color="tab:purple", ls=":", lw=1.5,
-                               label=f"vehicle bounce, i = {i}: {v:.0f} km/h")
+        for n, v in enumerate(bridge_speeds_kmh, 1):
+            if lo <= v <= hi:
+                ax.axvline(v, color="tab:green", ls="--", lw=1,
+                           label=f"bridge mode {n}: {v:.0f} km/h")
+        for i, v in enumerate(vehicle_speeds_kmh, 1):
+            if lo <= v <= hi:
+                ax.axvline(v, color="tab:purple", ls=":", lw=1.5,
+                           label=f"vehicle bounce, i = {i}: {v:.0f} km/h")
         ax.set_ylabel(label)
-        ax.set_title(title, fontsize=10, loc="left")
+        ax.set_title(label_title, fontsize=10, loc="left")
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=8, loc="upper left")
     axes[-1].set_xlabel("train speed [km/h]")
-    fig.suptitle(f"{sweep.name}: {sweep.base_path.name}")
-    fig.tight_layout()
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
-    return path
+    fig.suptitle(title)
+    return save_figure(fig, path)

@@ -1,0 +1,104 @@
+"""``vbi run``: run a scenario file; results.h5, summary.json and fig3.png in ``--out``.
+
+``--fig4`` adds fig4.png (the deformed bridge at six instants, the paper's Fig. 4);
+``--vtk`` adds fig4.png, bridge.vtu and the deformed-shape series bridge_deformed.pvd.
+These are opt-in: the default output set (:data:`vbi_exudyn.studies.outputs.RUN_FILES`)
+stays what scripts and tests expect, and the series costs disk space (about 30 kB per
+arch frame).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+from vbi_exudyn.errors import InputError
+from vbi_exudyn.problem import VBIProblem
+from vbi_exudyn.results.result import SimulationResult
+from vbi_exudyn.solvers import METHODS
+from vbi_exudyn.studies.build import build_problem
+from vbi_exudyn.studies.outputs import contact_warnings, summary_lines, write_run_outputs
+from vbi_exudyn.studies.run import solve_scenario
+from vbi_exudyn.studies.schema import load_scenario
+from vbi_exudyn.viz.deformed import write_deformed_series, write_fig4
+
+__all__ = ["DEFAULT_VTK_STEP", "add_parser", "command"]
+
+#: default spacing of the --vtk frames [s] (20 frames per second of simulated time)
+DEFAULT_VTK_STEP = 0.05
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add ``vbi run`` to the sub-command parsers."""
+    run = sub.add_parser("run", help="run a scenario: results.h5, summary.json, fig3.png")
+    run.add_argument("scenario", help="scenario TOML file")
+    run.add_argument("--out", default=None, metavar="DIR",
+                     help="output folder (default: results/<scenario name>)")
+    run.add_argument("--solver", default=None, choices=list(METHODS),
+                     help="override the scenario's solver")
+    run.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    run.add_argument("--fig4", action="store_true",
+                     help="also write fig4.png: the deformed bridge at six instants while "
+                          "the train is on it (the paper's Fig. 4)")
+    run.add_argument("--vtk", action="store_true",
+                     help="also write fig4.png, bridge.vtu and the deformed-shape series "
+                          "bridge_deformed.pvd (ParaView: Warp By Vector 'displacement')")
+    run.add_argument("--vtk-step", type=float, default=None, metavar="SECONDS",
+                     help=f"spacing of the --vtk frames [s] (default {DEFAULT_VTK_STEP:g})")
+    run.set_defaults(func=command)
+
+
+def _vtk_step(args: argparse.Namespace) -> float:
+    """The validated ``--vtk-step`` [s] (InputError before anything is computed)."""
+    if args.vtk_step is None:
+        return DEFAULT_VTK_STEP
+    if not args.vtk:
+        raise InputError("--vtk-step: only with --vtk")
+    if not (math.isfinite(args.vtk_step) and args.vtk_step > 0):
+        raise InputError(f"--vtk-step: must be a positive number of seconds, "
+                         f"got {args.vtk_step:g}")
+    return args.vtk_step
+
+
+def _write_deformed_outputs(out_dir: Path, problem: VBIProblem, result: SimulationResult,
+                            vtk_step: float | None, quiet: bool) -> None:
+    """fig4.png (the paper's Fig. 4: six instants evenly spaced while the train is on the
+    bridge, :func:`vbi_exudyn.viz.deformed.paper_instants`) and, with ``vtk_step`` [s],
+    bridge.vtu and bridge_deformed.pvd with a frame every ``vtk_step`` over the run."""
+    write_fig4(out_dir / "fig4.png", problem.fe_model, problem.bridge, result)
+    written = ["fig4.png"]
+    if vtk_step is not None:
+        start = time.perf_counter()
+        _, series = write_deformed_series(out_dir, problem.fe_model, problem.bridge,
+                                          result, vtk_step)
+        written += ["bridge.vtu", f"{series.name} ({time.perf_counter() - start:.1f} s)"]
+    if not quiet:
+        print(f"wrote {', '.join(written)}")
+
+
+def command(args: argparse.Namespace) -> None:
+    """Run ``vbi run``."""
+    vtk_step = _vtk_step(args)
+    scenario = load_scenario(args.scenario)
+    solver = args.solver or scenario.solver
+    out_dir = Path(args.out) if args.out else Path("results") / scenario.name
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError(f"--out {out_dir}: exists and is not a folder")
+    problem = build_problem(scenario)
+    if not args.quiet:
+        print(f"{scenario.name}: {problem.n_vehicles} vehicle(s), {problem.bridge.n_modes} "
+              f"modes ({problem.bridge.truncation.rule}), {problem.n_steps} steps of "
+              f"{problem.dt:g} s, solver {solver}", flush=True)
+    result = solve_scenario(scenario, problem, solver, progress=not args.quiet)
+    summary = write_run_outputs(out_dir, scenario, result)
+    if not args.quiet:
+        for line in summary_lines(summary):
+            print(line)
+        print(f"wrote {out_dir / 'results.h5'}, summary.json, fig3.png")
+    for line in contact_warnings(result):
+        print(line, file=sys.stderr)
+    if args.fig4 or args.vtk:
+        _write_deformed_outputs(out_dir, problem, result, vtk_step if args.vtk else None,
+                                args.quiet)

@@ -1,0 +1,66 @@
+"""``vbi sweep``: run a parametric sweep file (:mod:`vbi_exudyn.studies.sweep`).
+
+One JSON per case, sweep.csv, sweep.json and (speed sweeps) fig5.png in ``--out``; exit
+status 1 if a case failed or a worker died.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from vbi_exudyn.studies.sweep import SPEED_KEY, SweepAborted, load_sweep, run_sweep
+
+__all__ = ["add_parser", "command"]
+
+#: peaks reported after a speed sweep: name, scale, unit
+_REPORTED = (("midspan_uz_max", 1e3, "mm"), ("carbody_az_max_vehicle1", 1.0, "m/s2"))
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add ``vbi sweep`` to the sub-command parsers."""
+    sweep = sub.add_parser("sweep", help="run a parametric sweep: one JSON per case, "
+                                         "sweep.csv, sweep.json, fig5.png")
+    sweep.add_argument("sweep", help="sweep TOML file ([sweep] scenario, [sweep.vary])")
+    sweep.add_argument("--out", default=None, metavar="DIR",
+                       help="output folder (default: results/<sweep name>); cases already "
+                            "in it are skipped")
+    sweep.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="process pool size (default: [sweep] workers of the file)")
+    sweep.add_argument("--force", action="store_true", help="recompute every case")
+    sweep.add_argument("--save-results", action="store_true",
+                       help="also write each case's results as cases/<case_id>.h5")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar or messages")
+    sweep.set_defaults(func=command)
+
+
+def command(args: argparse.Namespace) -> int:
+    """Run ``vbi sweep``; returns the exit status (1 if a case failed)."""
+    sweep = load_sweep(args.sweep)
+    out_dir = Path(args.out) if args.out else Path("results") / sweep.name
+
+    def log(message: str) -> None:
+        if not args.quiet:
+            print(message, flush=True)
+
+    try:
+        result = run_sweep(sweep, out_dir, workers=args.workers, force=args.force,
+                           save_results=args.save_results, progress=not args.quiet, log=log)
+    except SweepAborted as exc:
+        print(f"vbi sweep: error: {exc}", file=sys.stderr)
+        return 1
+    if sweep.is_speed_sweep and len(result.failed) < len(result.records):
+        for name, scale, unit in _REPORTED:
+            best = result.peak_case(name)
+            if best.peak(name) > 0:  # moving forces have no car body
+                log(f"largest {name}: {best.peak(name) * scale:.4g} {unit} at "
+                    f"{best.case.value(SPEED_KEY):g} km/h")
+    log(f"wrote {out_dir / 'cases'}/ ({len(result.records)} cases), "
+        + ", ".join(path.name for path in result.files))
+    for record in result.failed:
+        print(f"vbi sweep: case {record.case.case_id} failed: {record.reason}", file=sys.stderr)
+    if result.failed:
+        print(f"vbi sweep: {len(result.failed)} of {len(result.records)} cases failed",
+              file=sys.stderr)
+        return 1
+    return 0

@@ -1,0 +1,68 @@
+"""Options of the Exudyn engine (:class:`~vbi_exudyn.solvers.exudyn.ExudynSolver`)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from vbi_exudyn._util.checks import check_choice, check_integer, check_number
+from vbi_exudyn.errors import InputError
+from vbi_exudyn.solvers.base import SolverOptions
+
+__all__ = ["ExudynOptions", "VEHICLE_MODELS"]
+
+#: Vehicle representations of the Exudyn engine.
+VEHICLE_MODELS = ("rigid_body", "linear")
+
+
+@dataclass(frozen=True)
+class ExudynOptions(SolverOptions):
+    """Numerical options of the Exudyn engine (scenario table ``[solver.exudyn]``).
+
+    Attributes
+    ----------
+    spectral_radius : float
+        Generalized-α spectral radius at infinite frequency ρ∞, in [0, 1] (DESIGN.md:
+        0.8–0.9; ρ∞ = 1 makes the contact forces oscillate once wheelsets have mass).
+        Also ``[run] spectral_radius`` in a scenario.
+    newton_tolerance : float
+        Relative Newton tolerance [-], > 0.
+    residual_force_scale : float or None
+        Scale [N] of Newton's absolute tolerance ``newton_tolerance × scale``, which
+        Exudyn compares with the residual norm divided by the number of coordinates
+        (~10³ here); default (None) 10⁴ × the largest static contact force (or axle
+        load), i.e. 1e-6 of a wheel load per coordinate with the default tolerance. The
+        equations are linear up to the small rotations of the rigid bodies, so one Newton
+        update per step (Jacobian of the step) reaches this; a 10⁴ times tighter
+        tolerance changes the ten-vehicle wheel forces by < 3e-3 N and needs a second,
+        polishing iteration in most steps.
+    vehicle_model : {'rigid_body', 'linear'}
+        ``'rigid_body'`` (default): seven Exudyn rigid bodies and spring–dampers per
+        31-DOF vehicle. ``'linear'``: each vehicle as one ``ObjectGenericODE2`` with its
+        linear M, C, K — a verification switch (the linear model lacks the geometric
+        stiffness of the spring preloads).
+    threads : int
+        Exudyn worker threads (``parallel.numberOfThreads``), >= 1.
+    display_timers : bool
+        Print Exudyn's computation-time breakdown after the run (benchmarks).
+    """
+
+    spectral_radius: float = 0.9
+    newton_tolerance: float = 1e-10
+    residual_force_scale: float | None = None
+    vehicle_model: str = "rigid_body"
+    threads: int = 1
+    display_timers: bool = False
+
+    def __post_init__(self) -> None:
+        radius = check_number(self.spectral_radius, "nonnegative", "spectral_radius")
+        if radius > 1.0:
+            raise InputError(f"spectral_radius: must lie in [0, 1], got {radius!r}")
+        object.__setattr__(self, "spectral_radius", radius)
+        object.__setattr__(self, "newton_tolerance",
+                           check_number(self.newton_tolerance, "positive", "newton_tolerance"))
+        if self.residual_force_scale is not None:
+            object.__setattr__(self, "residual_force_scale", check_number(
+                self.residual_force_scale, "positive", "residual_force_scale"))
+        check_choice(self.vehicle_model, VEHICLE_MODELS, "vehicle_model")
+        object.__setattr__(self, "threads", check_integer(self.threads, "threads", 1))
+        if not isinstance(self.display_timers, bool):
+            check_choice(self.display_timers, (True, False), "display_timers")

@@ -1,0 +1,319 @@
+"""Sweep files: a base scenario with some keys varied → the scenario text of every case.
+
+A run is a pure function of its scenario text (DESIGN.md), so a sweep is a list of
+scenario texts: the base scenario with the swept keys overridden, one text per case of
+the cartesian product. The texts are shipped to a process pool; every finished case is
+written once, atomically, to ``<out>/cases/<case_id>.json``, so an interrupted sweep
+resumes where it stopped (:mod:`vbi_exudyn.studies.sweep` runs them).
+
+Sweep file (TOML)::
+
+    [sweep]
+    scenario = "paper_fig3_ten.toml"   # base scenario, relative to this file (required)
+    workers = 2                        # process pool size                          [1]
+
+    [sweep.set]                        # optional: keys set in every case
+    "run.solver" = "condensed"
+
+    [sweep.vary]                       # required: the cartesian product of these keys
+    "run.speed_kmh" = {start = 100.0, stop = 350.0, step = 10.0}   # stop included
+    "irregularity.seed" = [1, 2]       # or an explicit list of values
+
+Keys are ``"table.key"`` names of the scenario format (:mod:`vbi_exudyn.studies.schema`); the
+unquoted dotted form ``run.speed_kmh = ...`` means the same. The last key varies
+fastest. A range is ``start, start + step, ...`` up to ``stop`` (integers if all three are
+integers). File names in the base scenario (``bridge.parameters``, ``irregularity.file``)
+become absolute paths in the case texts, so each case text is a scenario that
+``vbi run`` runs from anywhere; file names set by the sweep resolve against the sweep
+file. Everything is validated before anything runs: every case text goes through
+:func:`~vbi_exudyn.studies.schema.parse_scenario`, and a problem is one line naming the sweep
+file and the key (:class:`~vbi_exudyn.errors.InputError`).
+"""
+from __future__ import annotations
+
+import copy
+import itertools
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from vbi_exudyn._util.checks import check_integer, check_keys
+from vbi_exudyn.errors import InputError
+from vbi_exudyn.io.datafile import read_toml
+from vbi_exudyn.studies.schema import parse_scenario, read_input_file
+
+__all__ = ["SPEED_KEY", "SweepCase", "Sweep", "parse_sweep", "load_sweep", "scenario_toml"]
+
+SPEED_KEY = "run.speed_kmh"
+_FILE_KEYS = (("bridge", "parameters"), ("irregularity", "file"))
+_RANGE_KEYS = ("start", "stop", "step")
+@dataclass(frozen=True)
+class SweepCase:
+    """One case of a sweep.
+
+    Attributes
+    ----------
+    index : int
+        0-based position in the cartesian product.
+    case_id : str
+        Stable file-name-safe id: the index and the swept values.
+    parameters : tuple of (str, object)
+        The swept ``"table.key"`` names and this case's values (TOML types).
+    scenario_text : str
+        The case's full scenario (TOML) text.
+    """
+
+    index: int
+    case_id: str
+    parameters: tuple[tuple[str, Any], ...]
+    scenario_text: str
+
+    def value(self, key: str) -> Any:
+        """This case's value of the swept key ``key``."""
+        return dict(self.parameters)[key]
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """A validated sweep file (format in the module docstring).
+
+    Attributes
+    ----------
+    path : Path
+        The sweep file.
+    base_path : Path
+        The base scenario (absolute).
+    vary : tuple of (str, tuple)
+        Swept keys and their values, in file order.
+    fixed : tuple of (str, object)
+        Keys set in every case (``[sweep.set]``).
+    workers : int
+        Process pool size from the file, >= 1.
+    cases : tuple of SweepCase
+    """
+
+    path: Path
+    base_path: Path
+    vary: tuple[tuple[str, tuple[Any, ...]], ...]
+    fixed: tuple[tuple[str, Any], ...]
+    workers: int
+    cases: tuple[SweepCase, ...]
+
+    @property
+    def name(self) -> str:
+        return self.path.stem
+
+    @property
+    def varying(self) -> tuple[str, ...]:
+        """The swept keys with more than one value."""
+        return tuple(key for key, values in self.vary if len(values) > 1)
+
+    @property
+    def is_speed_sweep(self) -> bool:
+        """True when ``run.speed_kmh`` is the only key that varies (Fig. 5)."""
+        return self.varying == (SPEED_KEY,)
+
+
+def _dotted(table: dict, where: str) -> dict:
+    """``{"run.speed_kmh": v}`` from both the quoted and the unquoted dotted form."""
+    out = {}
+    for key, value in table.items():
+        if "." not in key and isinstance(value, dict):
+            items = {f"{key}.{sub}": v for sub, v in value.items()}
+        else:
+            items = {key: value}
+        for name, v in items.items():
+            parts = name.split(".")
+            if len(parts) != 2 or not all(parts):
+                raise InputError(f'{where} "{name}": must name a scenario key as '
+                                 '"table.key" (e.g. "run.speed_kmh")')
+            out[name] = v
+    return out
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _range_values(spec: dict, where: str) -> tuple:
+    check_keys(spec, _RANGE_KEYS, (), lambda k: f"{where} {k}")
+    start, stop, step = (spec[k] for k in _RANGE_KEYS)
+    for k in _RANGE_KEYS:
+        if not _is_number(spec[k]) or not math.isfinite(spec[k]):
+            raise InputError(f"{where} {k}: must be a number, got {spec[k]!r}")
+    if not step > 0:
+        raise InputError(f"{where} step: must be > 0, got {step!r}")
+    if stop < start:
+        raise InputError(f"{where}: empty range (stop {stop!r} < start {start!r})")
+    n = int(math.floor((stop - start) / step + 1e-9)) + 1
+    if n > 100_000:
+        raise InputError(f"{where}: {n} values; at most 100000")
+    if all(isinstance(spec[k], int) for k in _RANGE_KEYS):
+        return tuple(start + k * step for k in range(n))
+    return tuple(round(start + k * step, 10) for k in range(n))
+
+
+def _values(value, where: str) -> tuple:
+    if isinstance(value, dict):
+        return _range_values(value, where)
+    if not isinstance(value, list):
+        raise InputError(f"{where}: must be a list of values or a {{start, stop, step}} "
+                         f"range, got {value!r}")
+    if not value:
+        raise InputError(f"{where}: empty list (the sweep would have no case)")
+    for v in value:
+        if isinstance(v, dict):
+            raise InputError(f"{where}: values must not be tables, got {v!r}")
+    seen = []
+    for v in value:
+        if v in seen:
+            raise InputError(f"{where}: value {v!r} is listed twice")
+        seen.append(v)
+    return tuple(value)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}"
+                               for k, v in value.items()) + "}"
+    raise InputError(f"value {value!r}: cannot be written to a scenario file")
+
+
+def _toml_key(key: str) -> str:
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
+def scenario_toml(data: dict[str, Any], header: str = "") -> str:
+    """TOML text of a scenario's data (tables of values), with ``header`` comment lines.
+
+    ``tomllib.loads`` of the text gives ``data`` back.
+    """
+    lines = [f"# {line}" for line in header.splitlines()]
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in data.items() if k not in tables]
+    for name, table in tables.items():
+        lines += ["", f"[{_toml_key(name)}]"]
+        lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _case_id(index: int, n_cases: int, parameters: tuple) -> str:
+    last = [key.split(".")[1] for key, _ in parameters]
+    parts = [f"{index:0{max(3, len(str(n_cases - 1)))}d}"]
+    for (key, value), short in zip(parameters, last):
+        name = short if last.count(short) == 1 else key
+        if isinstance(value, float) and value.is_integer() and abs(value) < 1e15:
+            text = str(int(value))
+        elif isinstance(value, list):
+            text = "-".join(map(str, value))
+        elif isinstance(value, bool):
+            text = "true" if value else "false"
+        else:
+            text = str(value)
+        parts.append(f"{name}={re.sub(r'[^A-Za-z0-9._+-]', '-', text)}")
+    return "_".join(parts)
+
+
+def _absolute_file(table: str, key: str, value, folder: Path):
+    """``value`` unchanged, except a file name of the scenario format made absolute
+    (relative to ``folder``)."""
+    if (table, key) in _FILE_KEYS and isinstance(value, str) and value:
+        return str((folder / value).resolve())
+    return value
+
+
+def parse_sweep(text: str, path: str | Path) -> Sweep:
+    """Validate a sweep file's text and build every case's scenario text.
+
+    Parameters
+    ----------
+    text : str
+        The sweep TOML.
+    path : str or Path
+        The sweep file (names it in messages; the base scenario resolves against it).
+
+    Raises
+    ------
+    InputError
+        One line ``"<sweep file>: [sweep...] key: what is wrong"``; a case the scenario
+        parser rejects is reported as ``"<sweep file>: case <id>: <scenario message>"``.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path}: invalid TOML: {' '.join(str(exc).split())}") from None
+    check_keys(data, ["sweep"], [], lambda k: f"{path}: [{k}]")
+    table = data["sweep"]
+    if not isinstance(table, dict):
+        raise InputError(f"{path}: [sweep]: must be a table")
+    check_keys(table, ["scenario", "vary"], ["workers", "set"],
+               lambda k: f"{path}: [sweep] {k}")
+    workers = check_integer(table.get("workers", 1), f"{path}: [sweep] workers", 1)
+    base = table["scenario"]
+    if not isinstance(base, str) or not base:
+        raise InputError(f"{path}: [sweep] scenario: must be a file name, got {base!r}")
+    base_path = (path.parent / base).resolve()
+    if not base_path.is_file():
+        raise InputError(f"{path}: [sweep] scenario: file not found: {base_path}")
+    base_data = read_toml(base_path)
+    for name in ("vary", "set"):
+        if not isinstance(table.get(name, {}), dict):
+            raise InputError(f"{path}: [sweep.{name}]: must be a table")
+    vary_table = _dotted(table["vary"], f"{path}: [sweep.vary]")
+    if not vary_table:
+        raise InputError(f"{path}: [sweep.vary]: no key to vary (the sweep would have no case)")
+    fixed = _dotted(table.get("set", {}), f"{path}: [sweep.set]")
+    for key, value in fixed.items():
+        if isinstance(value, dict):
+            raise InputError(f'{path}: [sweep.set] "{key}": must be a value, got a table')
+        if key in vary_table:
+            raise InputError(f'{path}: [sweep.set] "{key}": is also in [sweep.vary]')
+    vary = tuple((key, _values(value, f'{path}: [sweep.vary] "{key}"'))
+                 for key, value in vary_table.items())
+    for table_name, key_name in _FILE_KEYS:
+        if isinstance(base_data.get(table_name), dict) and key_name in base_data[table_name]:
+            base_data[table_name][key_name] = _absolute_file(
+                table_name, key_name, base_data[table_name][key_name], base_path.parent)
+    combos = list(itertools.product(*(values for _, values in vary)))
+    cases = []
+    for index, combo in enumerate(combos):
+        parameters = tuple((key, value) for (key, _), value in zip(vary, combo))
+        case_id = _case_id(index, len(combos), parameters)
+        case_data = copy.deepcopy(base_data)
+        overrides = dict(fixed) | dict(parameters)
+        for key, value in overrides.items():
+            table_name, key_name = key.split(".")
+            target = case_data.setdefault(table_name, {})
+            if not isinstance(target, dict):
+                raise InputError(f'{path}: "{key}": [{table_name}] of {base_path} is not a '
+                                 "table")
+            target[key_name] = _absolute_file(table_name, key_name, value, path.parent)
+        header = "\n".join([f"sweep case {case_id}"]
+                           + [f"{k} = {_toml_value(v)}" for k, v in overrides.items()])
+        case_text = scenario_toml(case_data, header)
+        try:
+            parse_scenario(case_text, base_path)
+        except InputError as exc:
+            raise InputError(f"{path}: case {case_id}: {exc}") from None
+        cases.append(SweepCase(index, case_id, parameters, case_text))
+    return Sweep(path=path, base_path=base_path, vary=vary, fixed=tuple(fixed.items()),
+                 workers=workers, cases=tuple(cases))
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    """Read and validate a sweep file (see :func:`parse_sweep`)."""
+    path = Path(path)
+    return parse_sweep(read_input_file(path, "sweep"), path)
