@@ -78,6 +78,7 @@ chooses which segment's second derivative is returned, as in :func:`numpy.search
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 import scipy.sparse as sp
@@ -96,6 +97,11 @@ RAIL_TOLERANCE = 1e-6
 
 
 # --------------------------------------------------------------------- Hermite basis
+def _side(side: str) -> Literal["left", "right"]:
+    """The validated ``side`` argument of :func:`numpy.searchsorted`."""
+    return "left" if side == "left" else "right"
+
+
 def hermite_basis(xi, length):
     r"""Cubic Hermite shape functions and their x-derivatives on one segment.
 
@@ -376,7 +382,7 @@ class RailLine:
             raise FEModelError(f"side must be 'right' or 'left', got {side!r}")
         on = (x >= self.x[0]) & (x <= self.x[-1])
         # searching the interior nodes gives segments 0..n_segments-1 without clipping
-        seg = np.searchsorted(self.x[1:-1], x, side=side)
+        seg = np.searchsorted(self.x[1:-1], x, side=_side(side))
         t = np.where(on, x - self.x[seg], 0.0)
         seg[~on] = -1
         return seg, t, on
@@ -618,7 +624,7 @@ class ModalRailTable:
             raise FEModelError(f"side must be 'right' or 'left', got {side!r}")
         xs = self.rail.x
         on = (x >= xs[0]) & (x <= xs[-1])
-        seg = np.searchsorted(xs[1:-1], x, side=side)   # 0..n_segments-1, no clipping
+        seg = np.searchsorted(xs[1:-1], x, side=_side(side))  # 0..n_segments-1, no clipping
         t = np.where(on, x - xs[seg], 0.0)
         seg = np.where(on, seg, xs.size - 1)             # off the bridge: the zero segment
         # powers[x, d, k] = d^d/dt^d t^k = _POWER_FACTORS[d, k] t^_POWER_EXPONENTS[d, k]

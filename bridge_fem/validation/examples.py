@@ -36,7 +36,8 @@ def example_space_frame() -> FEModel:
     steel = Material(E=210e9, nu=0.3, density=7850.0, name="steel")
     plan = np.array([[0.0, 0.0], [6.0, 0.4], [6.8, 5.0], [-0.5, 4.2]])
     levels = [0.0, 3.5, 6.8]
-    nodes, index = [], {}
+    nodes: list[tuple[float, float, float]] = []
+    index: dict[tuple[int, int], int] = {}
     for lv, z in enumerate(levels):
         for c, (x, y) in enumerate(plan):
             index[(lv, c)] = len(nodes)
@@ -142,7 +143,7 @@ def example_truss_arch(span: float = 60.0, rise: float = 12.0, width: float = 8.
     sub = 2
     x = np.linspace(0.0, span, panels * sub + 1)
     z = 4.0 * rise * x * (span - x) / span ** 2
-    nodes = []
+    nodes: list[tuple[float, float, float]] = []
     deck = np.zeros((2, x.size), dtype=np.int64)
     rib = np.zeros((2, x.size), dtype=np.int64)
     for s, y in enumerate((-width / 2, width / 2)):

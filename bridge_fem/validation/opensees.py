@@ -99,6 +99,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import TypeVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -109,6 +110,7 @@ from bridge_fem.elements.beam import beam_local_axes
 from bridge_fem.elements.shell import shell_matrices
 from bridge_fem.errors import FEModelError
 from bridge_fem.model import DOF_NAMES, ElementGroup, FEModel
+from bridge_fem.sections import BeamSection, ShellSection, TrussSection
 
 __all__ = ["RIGID_SHEAR_FACTOR", "OFFSET_TOLERANCE", "import_openseespy", "OpenSeesModel",
            "build_opensees_model", "node_bandwidth", "bandwidth_node_order", "OpenSeesModes",
@@ -120,6 +122,7 @@ RIGID_SHEAR_FACTOR = 1e8
 OFFSET_TOLERANCE = 1e-12
 
 _ops: ModuleType | None = None
+_Section = TypeVar("_Section", BeamSection, ShellSection, TrussSection)
 
 
 # ----------------------------------------------------------------------- import
@@ -185,8 +188,22 @@ class OpenSeesModel:
     build_seconds: float
 
 
+def _beam(group: ElementGroup) -> tuple[BeamSection, np.ndarray, np.ndarray, np.ndarray]:
+    """Section, ref vectors and end offsets of a beam group (FEModel always sets them)."""
+    sec, ref, off_i, off_j = group.section, group.ref_vector, group.offset_i, group.offset_j
+    if not isinstance(sec, BeamSection) or ref is None or off_i is None or off_j is None:
+        raise FEModelError(f"group {group.name!r}: not a complete beam group")
+    return sec, ref, off_i, off_j
+
+
+def _section(group: ElementGroup, kind: type[_Section]) -> _Section:
+    if not isinstance(group.section, kind):
+        raise FEModelError(f"group {group.name!r}: expected a {kind.__name__}")
+    return group.section
+
+
 def _uses_timoshenko(group: ElementGroup) -> bool:
-    sec = group.section
+    sec = _beam(group)[0]
     return bool(group.rotary_inertia or sec.shear_area_y is not None
                 or sec.shear_area_z is not None)
 
@@ -271,8 +288,8 @@ def build_opensees_model(model: FEModel, offsets: str = "rigidLink",
     def transform(ref: np.ndarray, d_i: np.ndarray | None = None,
                   d_j: np.ndarray | None = None) -> int:
         key = tuple(np.round(ref, 14))
-        args = list(map(float, ref))
-        if d_i is not None:
+        args: list[float | str] = [float(v) for v in ref]
+        if d_i is not None and d_j is not None:
             key += tuple(np.round(d_i, 12)) + tuple(np.round(d_j, 12))
             args += ["-jntOffset", *map(float, d_i), *map(float, d_j)]
         tag = transforms.get(key)
@@ -286,27 +303,28 @@ def build_opensees_model(model: FEModel, offsets: str = "rigidLink",
     ele = 0
     mat_tag = 0
     for group in model.groups:
-        mat, sec = group.material, group.section
+        mat = group.material
         conn = group.connectivity
         ctags = tags[conn]
         if group.kind == "beam":
+            sec, ref_vector, offset_i, offset_j = _beam(group)
             timo = _uses_timoshenko(group)
             kind = "ElasticTimoshenkoBeam" if timo else "elasticBeamColumn"
             big = RIGID_SHEAR_FACTOR * sec.area
             avy = big if sec.shear_area_y is None else sec.shear_area_y
             avz = big if sec.shear_area_z is None else sec.shear_area_z
             mass = ["-mass", mat.density * sec.area, "-cMass"] if mat.density > 0 else []
-            has_i = np.abs(group.offset_i).max(axis=1) > OFFSET_TOLERANCE
-            has_j = np.abs(group.offset_j).max(axis=1) > OFFSET_TOLERANCE
+            has_i = np.abs(offset_i).max(axis=1) > OFFSET_TOLERANCE
+            has_j = np.abs(offset_j).max(axis=1) > OFFSET_TOLERANCE
             for e in range(conn.shape[0]):
-                d_i, d_j = group.offset_i[e], group.offset_j[e]
+                d_i, d_j = offset_i[e], offset_j[e]
                 if (has_i[e] or has_j[e]) and offsets == "jntOffset":
                     ti, tj = int(ctags[e, 0]), int(ctags[e, 1])
-                    tr = transform(group.ref_vector[e], d_i, d_j)
+                    tr = transform(ref_vector[e], d_i, d_j)
                 else:
                     ti = end_node(int(conn[e, 0]), d_i) if has_i[e] else int(ctags[e, 0])
                     tj = end_node(int(conn[e, 1]), d_j) if has_j[e] else int(ctags[e, 1])
-                    tr = transform(group.ref_vector[e])
+                    tr = transform(ref_vector[e])
                 ele += 1
                 if timo:
                     ops.element(kind, ele, ti, tj, mat.E, mat.G, sec.area, sec.J, sec.Iy,
@@ -316,18 +334,19 @@ def build_opensees_model(model: FEModel, offsets: str = "rigidLink",
                                 sec.Iz, tr, *mass)
             counts[kind] = counts.get(kind, 0) + conn.shape[0]
         elif group.kind == "truss":
+            truss = _section(group, TrussSection)
             mat_tag += 1
             ops.uniaxialMaterial("Elastic", mat_tag, mat.E)
-            mass = ["-rho", mat.density * sec.area, "-cMass", 1] if mat.density > 0 else []
+            mass = ["-rho", mat.density * truss.area, "-cMass", 1] if mat.density > 0 else []
             for e in range(conn.shape[0]):
                 ele += 1
-                ops.element("Truss", ele, int(ctags[e, 0]), int(ctags[e, 1]), sec.area,
+                ops.element("Truss", ele, int(ctags[e, 0]), int(ctags[e, 1]), truss.area,
                             mat_tag, *mass)
             counts["Truss"] = counts.get("Truss", 0) + conn.shape[0]
         elif group.kind == "shell":
             mat_tag += 1
-            ops.section("ElasticMembranePlateSection", mat_tag, mat.E, mat.nu, sec.thickness,
-                        mat.density)
+            ops.section("ElasticMembranePlateSection", mat_tag, mat.E, mat.nu,
+                        _section(group, ShellSection).thickness, mat.density)
             for e in range(conn.shape[0]):
                 ele += 1
                 ops.element("ShellMITC4", ele, *map(int, ctags[e]), mat_tag)
@@ -459,10 +478,10 @@ def torsion_mass_correction(model: FEModel) -> sp.csr_matrix:
     for g in model.groups:
         if g.kind != "beam" or g.material.density == 0:
             continue
-        ends = model.nodes[g.connectivity] + np.stack([g.offset_i, g.offset_j], axis=1)
-        axis = beam_local_axes(ends, g.ref_vector)[:, 0]             # (n, 3)
+        sec, ref_vector, offset_i, offset_j = _beam(g)
+        ends = model.nodes[g.connectivity] + np.stack([offset_i, offset_j], axis=1)
+        axis = beam_local_axes(ends, ref_vector)[:, 0]               # (n, 3)
         length = np.linalg.norm(ends[:, 1] - ends[:, 0], axis=1)
-        sec = g.section
         scale = g.material.density * (sec.J - (sec.Iy + sec.Iz)) * length
         n = g.n_elements
         m = np.zeros((n, 2, 6, 2, 6))
@@ -484,7 +503,7 @@ def shell_rotary_mass(model: FEModel) -> sp.csr_matrix:
         if g.kind != "shell" or g.material.density == 0:
             continue
         xyz = model.nodes[g.connectivity]
-        t, rho, mat = g.section.thickness, g.material.density, g.material
+        t, rho, mat = _section(g, ShellSection).thickness, g.material.density, g.material
         _, m1 = shell_matrices(xyz, t, mat.E, mat.nu, rho)
         _, m2 = shell_matrices(xyz, 0.5 * t, mat.E, mat.nu, 2.0 * rho)
         parts.append(assemble(element_dofs(g.connectivity), (m1 - m2) / 0.75, model.n_dof))

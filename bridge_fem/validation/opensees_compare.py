@@ -69,6 +69,7 @@ from bridge_fem.elements.shell import shell_matrices
 from bridge_fem.errors import FEModelError
 from bridge_fem.modal import ModalBridge, modal_analysis
 from bridge_fem.model import FEModel
+from bridge_fem.sections import ShellSection
 from bridge_fem.validation.opensees import OpenSeesModes, convention_matched_model, opensees_modes
 
 __all__ = ["shell_energy_fraction", "mac_matrix", "subspace_share", "ModeComparison",
@@ -83,7 +84,10 @@ def shell_energy_fraction(model: FEModel, phi: np.ndarray) -> np.ndarray:
         if g.kind != "shell":
             continue
         mat = g.material
-        k, _ = shell_matrices(model.nodes[g.connectivity], g.section.thickness, mat.E, mat.nu,
+        section = g.section
+        if not isinstance(section, ShellSection):
+            raise FEModelError(f"group {g.name!r}: expected a ShellSection")
+        k, _ = shell_matrices(model.nodes[g.connectivity], section.thickness, mat.E, mat.nu,
                               mat.density)
         Ks = assemble(element_dofs(g.connectivity), k, model.n_dof)
         shell += np.einsum("ij,ij->j", phi, Ks @ phi)

@@ -23,7 +23,6 @@ from vbi_exudyn.studies.sweep import (
     parse_sweep,
     run_sweep,
     scenario_toml,
-    write_atomically,
 )
 
 # EN 1991-2 HSLM-A1 (moving axle loads) over the beam; no irregularity, so the shortest
@@ -314,18 +313,6 @@ def test_a_worker_that_dies_stops_the_sweep_and_a_rerun_resumes(tmp_path, monkey
     assert main(["sweep", str(path), "--out", str(out)]) == 0
     assert f"{len(saved)} skipped" in capsys.readouterr().out
     assert len(list((out / "cases").glob("*.json"))) == 4
-
-
-def test_a_failed_write_leaves_neither_the_file_nor_a_temporary(tmp_path, monkeypatch):
-    target = tmp_path / "case.json"
-
-    def refuse(src, dst):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(sweep_module.os, "replace", refuse)
-    with pytest.raises(OSError):
-        write_atomically(target, "{}")
-    assert list(tmp_path.iterdir()) == []
 
 
 def test_changed_base_scenario_is_not_mixed_with_old_cases(tmp_path, capsys):

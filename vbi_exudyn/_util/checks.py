@@ -15,7 +15,7 @@ Value rules
     any finite number (signed offsets).
 
 Integers are accepted where a number is expected (TOML ``42400`` and ``42400.0`` are the
-same mass); booleans are not numbers here.
+same mass), numpy scalars too; booleans are not numbers here.
 """
 from __future__ import annotations
 
@@ -24,6 +24,8 @@ import math
 import numbers
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
+
+import numpy as np
 
 from vbi_exudyn.errors import InputError
 
@@ -94,7 +96,7 @@ def check_number(value: Any, rule: str, where: str) -> float:
     """
     if rule not in VALUE_RULES:
         raise InputError(f"rule: must be one of {VALUE_RULES}, got {rule!r}")
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise InputError(f"{where}: must be a number, got {value!r}")
     number = float(value)
     if not math.isfinite(number):

@@ -246,10 +246,6 @@ def _table_key(table: str, key: str) -> str:
     return f"{table} {key}"
 
 
-def _integer(value: Any, where: str, minimum: int = 0) -> int:
-    return check_integer(value, where, minimum)
-
-
 def _solver_options(data: dict, run: dict, where: str,
                     at: Callable[[str, str], str]) -> tuple[tuple[str, SolverOptions], ...]:
     """The ``[solver.<name>]`` tables (and the ``[run]`` shorthands) as options objects,
@@ -312,12 +308,12 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
     bridge_type = check_choice(b.get("type", "arch"), BRIDGES, at("bridge", "type"))
     n_modes = b.get("n_modes")
     if n_modes is not None:
-        n_modes = _integer(n_modes, at("bridge", "n_modes"), 1)
+        n_modes = check_integer(n_modes, at("bridge", "n_modes"), 1)
     train_kind = check_choice(t.get("kind", "paper"), TRAIN_KINDS, at("train", "kind"))
     vehicle = t.get("vehicle", "pioneer_m" if train_kind == "paper" else "sprung_mass_1dof")
     if not isinstance(vehicle, str):
         raise InputError(f"{at('train', 'vehicle')}: must be a name, got {vehicle!r}")
-    hslm = _integer(t.get("hslm", 1), at("train", "hslm"), 1)
+    hslm = check_integer(t.get("hslm", 1), at("train", "hslm"), 1)
     if hslm > 10:
         raise InputError(f"{at('train', 'hslm')}: must be 1..10, got {hslm}")
     spectrum = irr.get("spectrum", "none")
@@ -328,7 +324,7 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
         raise InputError(f"{at('irregularity', 'seed')}: required with a spectrum "
                          "(runs are reproducible only with an explicit seed)")
     if seed is not None:
-        seed = _integer(seed, at("irregularity", "seed"), 0)
+        seed = check_seed(seed, at("irregularity", "seed"))
     csv_file = resolve("irregularity", "file")
     if spectrum == "csv" and csv_file is None:
         raise InputError(f"{at('irregularity', 'file')}: required with spectrum = 'csv'")
@@ -344,14 +340,14 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
     scenario = Scenario(
         path=path, text=text, bridge_type=bridge_type,
         bridge_parameters=resolve("bridge", "parameters"),
-        track=_integer(b.get("track", 0), at("bridge", "track"), 0),
+        track=check_integer(b.get("track", 0), at("bridge", "track"), 0),
         modes_cutoff_hz=check_number(b.get("modes_cutoff_hz", defaults.MODES_CUTOFF_HZ),
                                      "positive", at("bridge", "modes_cutoff_hz")),
         n_modes=n_modes,
         rail_transition=check_number(b.get("rail_transition", defaults.RAIL_TRANSITION_M),
                                      "nonnegative", at("bridge", "rail_transition")),
         train_kind=train_kind, vehicle=vehicle,
-        n_vehicles=_integer(t.get("n_vehicles", 1), at("train", "n_vehicles"), 1),
+        n_vehicles=check_integer(t.get("n_vehicles", 1), at("train", "n_vehicles"), 1),
         hslm=hslm,
         speed=check_number(r["speed_kmh"], "positive", at("run", "speed_kmh")) / 3.6,
         dt=check_number(r.get("dt", defaults.DT_S), "positive", at("run", "dt")),
