@@ -77,14 +77,19 @@ chooses which segment's second derivative is returned, as in :func:`numpy.search
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 import scipy.sparse as sp
+from numpy.typing import ArrayLike
 
 from bridge_fem.assembly import DOF_PER_NODE
 from bridge_fem.errors import FEModelError
+
+if TYPE_CHECKING:
+    from bridge_fem.model import FEModel
 
 _UY, _UZ, _RX, _RY, _RZ = 1, 2, 3, 4, 5
 
@@ -102,7 +107,8 @@ def _side(side: str) -> Literal["left", "right"]:
     return "left" if side == "left" else "right"
 
 
-def hermite_basis(xi, length):
+def hermite_basis(xi: np.ndarray, length: np.ndarray | float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     r"""Cubic Hermite shape functions and their x-derivatives on one segment.
 
     Parameters
@@ -257,7 +263,7 @@ class RailLine:
 
     # ------------------------------------------------------------ construction
     @classmethod
-    def from_nodes(cls, model, nodes, rail_height: float = 0.0,
+    def from_nodes(cls, model: FEModel, nodes: ArrayLike, rail_height: float = 0.0,
                    tolerance: float = RAIL_TOLERANCE, name: str = "rail") -> RailLine:
         """Rail line through the given nodes of a model.
 
@@ -353,7 +359,8 @@ class RailLine:
         """x of the last rail node [m]."""
         return float(self.x[-1])
 
-    def locate(self, x, side: str = "right"):
+    def locate(self, x: ArrayLike,
+               side: str = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Segment, local offset and on-bridge mask of contact positions.
 
         Parameters
@@ -388,7 +395,7 @@ class RailLine:
         return seg, t, on
 
     # -------------------------------------------------------------------- rows
-    def rows(self, x, side: str = "right") -> RailRows:
+    def rows(self, x: ArrayLike, side: str = "right") -> RailRows:
         """Sparse rows of rail displacement and its x-derivatives at contact positions.
 
         Parameters
@@ -451,8 +458,10 @@ def _combine_rows(nodal: sp.csr_matrix, out_rows: np.ndarray, nodal_rows: np.nda
     return matrix
 
 
-def rail_lines(model, positions, rail_height: float = 0.0,
-               tolerance: float = RAIL_TOLERANCE, nodes=None, names=None) -> tuple:
+def rail_lines(model: FEModel, positions: Sequence[tuple[float, float]],
+               rail_height: float = 0.0, tolerance: float = RAIL_TOLERANCE,
+               nodes: ArrayLike | None = None,
+               names: Sequence[str] | None = None) -> tuple[RailLine, ...]:
     """Rail lines through the nodes lying on given (y, z) lines of a model.
 
     Parameters
@@ -562,7 +571,7 @@ class ModalRailTable:
     coefficients: np.ndarray
 
     @classmethod
-    def from_modes(cls, rail: RailLine, modes) -> ModalRailTable:
+    def from_modes(cls, rail: RailLine, modes: Any) -> ModalRailTable:
         """Table from a rail and mode shapes.
 
         Parameters
@@ -599,7 +608,7 @@ class ModalRailTable:
     def n_modes(self) -> int:
         return int(self.coefficients.shape[2] // 2)
 
-    def stacked(self, x, side: str = "right") -> tuple[np.ndarray, np.ndarray]:
+    def stacked(self, x: ArrayLike, side: str = "right") -> tuple[np.ndarray, np.ndarray]:
         """The raw array behind :meth:`evaluate` (for solvers that want one buffer).
 
         Parameters
@@ -631,7 +640,7 @@ class ModalRailTable:
         powers = (t[:, None, None] ** _POWER_EXPONENTS) * _POWER_FACTORS
         return on, powers @ self.coefficients.take(seg, axis=0)
 
-    def evaluate(self, x, side: str = "right") -> ModalRailRows:
+    def evaluate(self, x: ArrayLike, side: str = "right") -> ModalRailRows:
         """Modal rail rows at contact positions, equal to ``rail.rows(x, side) @ phi``.
 
         Parameters

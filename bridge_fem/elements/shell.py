@@ -122,7 +122,7 @@ interpolated independently), returned in global axes as :math:`T^T f_\ell`.
 
 Verification
 ------------
-``tests/test_shell.py``: rigid-body modes and rotation invariance of single elements
+``tests/bridge_fem/test_shell.py``: rigid-body modes and rotation invariance of single elements
 (planar, skewed, slightly warped), constant-stress membrane and constant-curvature bending
 patch tests on distorted patches, simply supported and clamped square plates (static and
 first frequency) against Kirchhoff closed forms, a/t = 1000 without shear locking,

@@ -21,7 +21,7 @@ span, width and member types are published. The calibration recorded in
 
     python scenarios/validation/calibrate_arch.py [--spacing 10] [--maxiter 25]
 
-Measured (2 cores, about 6 min: 6 iterations, each with a 10-point finite-difference
+Measured (6 iterations, each with a 10-point finite-difference
 Jacobian): started from the 10 m layout with the earlier members (1.391 / 2.013 / 2.750
 Hz, ratios 1 : 1.447 : 1.977) the optimiser reached the packaged values (they are its
 result, rounded): physical bridge 1.431 / 2.103 / 2.823
@@ -32,6 +32,7 @@ Hz, ratios 1 : 1.470 : 1.973, quarter-span uplift +0.17 mm; bare-steel bound 1.8
 from __future__ import annotations
 
 import argparse
+import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 
@@ -41,8 +42,8 @@ from scipy.optimize import least_squares
 from bridge_fem.arch import arch_modal_analysis, build_arch_bridge, load_arch_parameters
 from bridge_fem.statics import solve_static
 from bridge_fem.track import rail_lines
+from vbi_exudyn.vehicles import GRAVITY
 from vbi_exudyn.vehicles.trains import paper_train
-from vbi_exudyn.vehicles.vehicle import GRAVITY
 
 TARGET_HZ = np.array([2.04, 3.00, 4.03])
 MIN_UPLIFT = 0.05e-3  # [m] midspan lift under one vehicle on the first quarter span
@@ -154,8 +155,10 @@ def main() -> None:
                    for i, (r, t) in enumerate(zip(results(trial), trial))]
         return np.column_stack(columns)
 
+    t0 = time.perf_counter()
     fit = least_squares(fun, z0, jac=jac, bounds=(lower, upper), max_nfev=args.maxiter,
                         xtol=1e-3)
+    print(f"optimiser: {fit.nfev} evaluations, wall time {time.perf_counter() - t0:.0f} s")
     physical = apply(base, fit.x)
     f, uplift, static = evaluate(physical)
     factor = float(np.exp(2.0 * np.mean(np.log(TARGET_HZ / f))))

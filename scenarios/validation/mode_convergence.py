@@ -50,8 +50,8 @@ import numpy as np
 
 import vbi_exudyn as vbi
 from bridge_fem.statics import solve_static
+from vbi_exudyn.vehicles import static_equilibrium
 from vbi_exudyn.vehicles.trains import paper_train
-from vbi_exudyn.vehicles.vehicle import static_equilibrium
 
 SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
 

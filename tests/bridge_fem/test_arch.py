@@ -15,8 +15,8 @@ from bridge_fem.figures import plot_mode, plot_model
 from bridge_fem.io import write_mesh, write_modes
 from bridge_fem.statics import solve_static
 from bridge_fem.track import rail_lines
+from vbi_exudyn.vehicles import GRAVITY
 from vbi_exudyn.vehicles.trains import paper_train
-from vbi_exudyn.vehicles.vehicle import GRAVITY
 
 PAPER_VERTICAL_HZ = (2.04, 3.00, 4.03)
 MEMBER_GROUPS = ("deck", "girders", "stringers", "crossbeams", "ribs", "upper_chords",

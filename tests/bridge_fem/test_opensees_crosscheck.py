@@ -66,7 +66,7 @@ MODELS = [
     "frame",
     "deck",
     "truss-arch",
-    # the arch bridge (13 038 DOF): OpenSees' band eigen solver takes about 2 minutes
+    # the arch bridge (13 038 DOF): by far the longest case (OpenSees band eigen solve)
     pytest.param("arch", marks=pytest.mark.slow),
 ]
 

@@ -4,6 +4,7 @@ Usage::
 
     python tests/data/make_redesign_reference.py record OUT_DIR   # run, keep results.h5,
                                                                   # write redesign_reference.json
+    python tests/data/make_redesign_reference.py run OUT_DIR      # only run (later code)
     python tests/data/make_redesign_reference.py check OLD_DIR NEW_DIR  # every array, rel. diff
 
 ``record`` runs ``vbi run`` on ``scenarios/paper_fig3_single.toml`` and
@@ -12,7 +13,8 @@ run's folder under OUT_DIR (results are generated files: never committed) and wr
 to this script, the small summary committed with it: per run and per array of results.h5
 its shape, sum, largest magnitude and SHA-256 of the bytes, and the summary.json indices.
 ``check`` compares every array of two such folders and prints the largest relative
-difference max|a - b| / max|b| per array (exit 1 above 1e-12).
+difference max|a - b| / max|b| per array (exit 1 above 1e-12); the constraint drift, a
+round-off quantity (~1e-16 m), is compared in absolute terms [m].
 """
 from __future__ import annotations
 
@@ -42,6 +44,13 @@ def _arrays(path: Path) -> dict[str, np.ndarray]:
                     out[name] = np.asarray(obj[()])
         f.visititems(visit)
     return out
+
+
+def run(out_dir: Path) -> None:
+    for scenario, solver in RUNS:
+        subprocess.run([sys.executable, "-m", "vbi_exudyn.cli", "run",
+                        str(ROOT / "scenarios" / f"{scenario}.toml"), "--solver", solver,
+                        "--out", str(out_dir / f"{scenario}_{solver}"), "--quiet"], check=True)
 
 
 def record(out_dir: Path) -> None:
@@ -74,8 +83,12 @@ def check(old_dir: Path, new_dir: Path) -> int:
                 print(f"{run}/{name}: shape {a.shape} != {b.shape}")
                 worst = np.inf
                 continue
-            scale = np.max(np.abs(b)) if b.size else 0.0
             diff = np.max(np.abs(a - b)) if a.size else 0.0
+            if name == "constraint_drift":
+                print(f"{run}/{name}: max abs. difference {diff:.3e} m")
+                worst = max(worst, diff)
+                continue
+            scale = np.max(np.abs(b)) if b.size else 0.0
             rel = diff / scale if scale > 0 else diff
             worst = max(worst, rel)
             print(f"{run}/{name}: max rel. difference {rel:.3e}")
@@ -86,6 +99,8 @@ def check(old_dir: Path, new_dir: Path) -> int:
 if __name__ == "__main__":
     if sys.argv[1:2] == ["record"] and len(sys.argv) == 3:
         record(Path(sys.argv[2]))
+    elif sys.argv[1:2] == ["run"] and len(sys.argv) == 3:
+        run(Path(sys.argv[2]))
     elif sys.argv[1:2] == ["check"] and len(sys.argv) == 4:
         sys.exit(check(Path(sys.argv[2]), Path(sys.argv[3])))
     else:

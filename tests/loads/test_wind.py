@@ -40,7 +40,7 @@ from vbi_exudyn.loads.wind import (
     vehicle_force_function,
     vehicle_steady_forces,
 )
-from vbi_exudyn.vehicles.vehicle import N_DOF_VEHICLE, dof_index, load_vehicle_parameters
+from vbi_exudyn.vehicles import N_DOF_VEHICLE, dof_index, load_vehicle_parameters
 
 U = 30.0  # mean speed of the statistical tests [m/s]
 Z = 20.0  # deck height above ground [m]

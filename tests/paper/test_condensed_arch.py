@@ -8,7 +8,8 @@ axle, so the train starts in static equilibrium on flat rigid rails, the bridge 
 every mode up to 25 Hz), built once per session (tests/conftest.py).
 
 * Modal vs FE (acceptance of issue 6): NRMSE of the midspan displacement history
-  (normalised by the peak) ≤ 2 % for the single vehicle. Default suite: dt = 2 ms;
+  (normalised by the peak, from the first axle's arrival on the bridge) ≤ 2 % for the
+  single vehicle. Default suite: dt = 2 ms;
   ``-m slow``: the scenario's dt = 1 ms.
 * Drift: over the ten-vehicle run at dt = 1 ms the position-level residual stays below
   1e-6 m with the default projection; the per-step corrections (what the pure
@@ -33,16 +34,21 @@ def _modal_vs_fe(problem):
     fe = CondensedSolver(problem, CondensedOptions(bridge_model="fe")).run()
     assert (modal.solver, fe.solver) == ("condensed", "condensed-fe")
     assert fe.diagnostics.n_steps == problem.n_steps
+    # from the first axle's arrival on (before it the bridge is at rest in both models:
+    # the scenario's 158 m approach would only dilute the error)
+    k0 = int(np.argmax(modal.on_bridge.any(axis=(1, 2))))
+    assert k0 > 0
     out = {}
     for name in modal.bridge_point_names:
-        out[name] = _nrmse_peak(modal.bridge_point(name)[0], fe.bridge_point(name)[0])
+        out[name] = _nrmse_peak(modal.bridge_point(name)[0][k0:], fe.bridge_point(name)[0][k0:])
     w_fe = fe.bridge_point("midspan_centre_uz")[0]
     # the paper's magnitude: about 3 mm down at midspan under the locomotive
     assert 1.5e-3 < -w_fe.min() < 5e-3
     return out, modal, fe
 
 
-def test_arch_modal_vs_fe_single_vehicle_coarse(paper_problem):
+@pytest.mark.slow     # the full FE arch (13 k DOF); the FE bridge block is checked on the
+def test_arch_modal_vs_fe_single_vehicle_coarse(paper_problem):  # beam in the default run
     problem = dataclasses.replace(paper_problem("paper_fig3_single"), dt=2e-3)
     errors, modal, fe = _modal_vs_fe(problem)
     assert errors["midspan_centre_uz"] <= 0.02, errors
@@ -71,7 +77,8 @@ def test_ten_vehicles_drift_below_one_micrometre(paper_problem, paper_run):
     assert 0.0 < diag.values["max_position_correction_m"] < 1e-5
     assert diag.n_steps == problem.n_steps
     w = result.bridge_point("midspan_centre_uz")[0]
-    assert 2e-3 < -w.min() < 8e-3
+    # the calibrated peak midspan deflection (2.920 mm, tests/data/redesign_reference.json)
+    assert -w.min() == pytest.approx(2.92e-3, rel=0.01)
     assert np.all(result.wheel_normal_force[result.on_bridge] > 0)
 
 

@@ -3,15 +3,17 @@
 The same VBIProblem (the scenario files scenarios/paper_fig3_*.toml: arch with every mode
 up to 25 Hz, German low-interference irregularity 3-150 m, dt = 1 ms) goes to both
 solvers; the runs are shared with the other paper tests and the solver contract
-(``paper_run`` in tests/conftest.py). NRMSE is the RMS difference over the range of the
-condensed history (vbi_exudyn.results.compare.nrmse).
+(``paper_run`` in tests/conftest.py); the ten-vehicle case runs with ``-m slow``. NRMSE
+is the RMS difference over the range of the condensed history
+(vbi_exudyn.results.compare.nrmse).
 """
 import numpy as np
 import pytest
 
 from vbi_exudyn.results.compare import nrmse
 
-CASES = ["paper_fig3_single", "paper_fig3_ten"]
+#: the ten-vehicle Exudyn run is the longest of the suite: ``-m slow``
+CASES = ["paper_fig3_single", pytest.param("paper_fig3_ten", marks=pytest.mark.slow)]
 
 
 @pytest.fixture(scope="module", params=CASES)

@@ -1,7 +1,9 @@
 """The Exudyn engine on the paper's arch bridge: quasi-static crossing against the FE
 static solution, rigid-body vehicle against the linear 31-DOF matrices, and the paper's
 ten-vehicle case (``scenarios/paper_fig3_ten.toml``: 300 km/h, German low-interference
-irregularity 3–150 m, every mode up to 25 Hz).
+irregularity 3–150 m, every mode up to 25 Hz) with each solver — the condensed run in the
+default suite, the Exudyn run with ``-m slow`` (the single-vehicle case compares the two
+solvers in the default suite: tests/solvers/test_contract.py, test_cross_validation.py).
 
 The dynamic cases are the scenario files' problems, built and run once per session
 (``paper_problem`` / ``paper_run`` in tests/conftest.py; the cross-validation against the
@@ -68,7 +70,7 @@ def test_arch_crawling_midspan_deflection_equals_static_solution(arch, arch_craw
     """At 2 m/s, vehicle centred at midspan: the deck-centre midspan deflection equals the
     FE static solution (13 038 DOF, bridge_fem.statics) for the wheel loads of that step
     within 0.5 % (every mode up to 40 Hz; the truncation alone is -0.3 % there, see
-    mode_convergence.py). Slow: the 40 Hz basis and its run take about a minute."""
+    mode_convergence.py). Slow: it needs its own 40 Hz basis (165 modes) and crawl run."""
     problem, r = arch_crawl_40hz
     k, loads = _crawl_step_loads(arch, problem, r, 0.5 * arch.params.span)
     static = solve_static(arch.model, loads, check_mechanism=False)[6 * arch.midspan_node + 2]
@@ -115,9 +117,12 @@ def test_rigid_body_vehicle_matches_linear_matrices(paper_run):
 
 
 # ---------------------------------------------------------- the paper's ten vehicles
-@pytest.fixture(scope="module")
-def ten_vehicles(paper_problem, paper_run):
-    return paper_problem("paper_fig3_ten"), paper_run("paper_fig3_ten", "exudyn")
+@pytest.fixture(scope="module",
+                params=["condensed", pytest.param("exudyn", marks=pytest.mark.slow)])
+def ten_vehicles(request, paper_problem, paper_run):
+    """The ten-vehicle run of each solver: the condensed one in the default suite, the
+    Exudyn one (the longest run of the suite) with ``-m slow``."""
+    return paper_problem("paper_fig3_ten"), paper_run("paper_fig3_ten", request.param)
 
 
 def test_ten_vehicles_wheel_force_oscillates_about_static_load(ten_vehicles, record_property):
@@ -162,8 +167,8 @@ def test_ten_vehicles_peaks(ten_vehicles, record_property, capsys):
     record_property("carbody_acc_vehicle1_centre", np.abs(acc[:, 0]).max())
     record_property("carbody_acc_vehicle1_max", np.abs(acc).max())
     with capsys.disabled():
-        print(f"\n[ten vehicles, {problem.bridge.n_modes} modes] max midspan deflection "
-              f"{-1e3 * d.min():.2f} mm; vehicle 1 car-body vertical acceleration on the "
+        print(f"\n[ten vehicles, {r.solver}, {problem.bridge.n_modes} modes] max midspan "
+              f"deflection {-1e3 * d.min():.2f} mm; vehicle 1 car-body vertical acceleration on the "
               f"bridge {np.abs(acc[:, 0]).max():.3f} m/s² (centre), "
               f"{np.abs(acc).max():.3f} m/s² (over the bogies); all vehicles, whole run "
               f"{acc_all:.3f} m/s²")

@@ -23,13 +23,13 @@ from vbi_exudyn.problem import ExternalLoads, SprungMassTrain, beam_problem
 from vbi_exudyn.results.file import read_result, write_result
 from vbi_exudyn.solvers import CondensedOptions, CondensedSolver, solve
 from vbi_exudyn.track.irregularity import generate_irregularity, load_irregularity_csv
-from vbi_exudyn.vehicles.trains import AxleLoads, paper_train
-from vbi_exudyn.vehicles.vehicle import (
+from vbi_exudyn.vehicles import (
     GRAVITY,
     SprungMassParameters,
     load_vehicle,
     static_equilibrium,
 )
+from vbi_exudyn.vehicles.trains import AxleLoads, paper_train
 
 STIFF = BeamSection(area=1.0, Iy=60.0, Iz=80.0, J=50.0, name="stiff")
 
@@ -132,7 +132,7 @@ def test_schur_step_equals_dense_condensed_equations(stiff_beam, vehicle):
     a_schur = np.r_[new.a_vehicle.ravel(), new.a_bridge]
     np.testing.assert_allclose(a_schur, a_dense, rtol=0, atol=1e-10 * np.abs(a_dense).max())
     # λ = G⁻¹ [v² r'' − 2 v W'ᵀ u̇ − v² W''ᵀ u − Wᵀ M⁻¹ (F − C u̇ − K u)] at the new state
-    nv, nd = solver.veh.nv, solver.veh.nd
+    nv, nd = solver.veh.M.shape[:2]
     n_all = nv * nd + bridge.n_modes
     W, W1, W2 = (np.zeros((n_all, solver.n_c)) for _ in range(3))
     from scipy.linalg import block_diag
@@ -184,20 +184,27 @@ def test_crawling_vehicle_deflects_the_bridge_statically(beam, beam_modes):
 
 # -------------------------------------------------------------------- FE variant
 def test_fe_rows_equal_rail_rows(stiff_beam, stiff_modes):
-    problem = beam_problem(stiff_beam, stiff_modes, paper_train(1), 50.0, 1e-3, run_in=5.0, rail_transition_length=0.0)
+    """The FE bridge's contact rows (its ContactLayout in nodal DOFs, restricted to the
+    DOFs they touch) are bridge_fem's RailLine.rows with the rows' rail weights."""
+    problem = beam_problem(stiff_beam, stiff_modes, paper_train(1), 50.0, 1e-3, run_in=5.0,
+                           rail_transition_length=0.0)
     solver = CondensedSolver(problem, CondensedOptions(bridge_model="fe"))
     br = solver.bridge
-    x = np.array([0.0, 0.3, 1.25, 7.77, 15.0, 29.9, 30.0])
-    pos = np.arange(x.size)
-    comp = np.array([0, 1, 0, 1, 0, 1, 0])
-    B, cols, _ = br.rows(x, pos, comp, np.full(x.size, 0.7), np.full(x.size, 0.3))
-    ref = problem.track.left.rows(x)
+    layout = br.layout
+    x_axles = np.array([0.3, 7.77, 15.0, 29.9])          # the four wheelsets on the beam
+    rows = np.arange(layout.n_rows)
+    B = layout.rail_rows(x_axles, rows)
+    B, cols, _ = br.restrict(B)
     for d, suffix in enumerate(("", "_dx", "_dxx")):
-        full = np.where(comp[:, None] == 0, getattr(ref, "vertical" + suffix).toarray(),
-                        getattr(ref, "lateral" + suffix).toarray())
-        dense = np.zeros((x.size, br.n))
+        dense = np.zeros((rows.size, br.n))
         dense[:, cols] = B[d]
-        np.testing.assert_allclose(dense, full[:, br.free], atol=1e-12)
+        for c in rows:
+            x = x_axles[layout.row_axle[c]]
+            name = ("vertical" if layout.row_component[c] == 0 else "lateral") + suffix
+            left = getattr(problem.track.left.rows([x]), name).toarray()[0]
+            right = getattr(problem.track.right.rows([x]), name).toarray()[0]
+            expected = layout.row_left[c] * left + layout.row_right[c] * right
+            np.testing.assert_allclose(dense[c], expected[br.free], atol=1e-12)
 
 
 @pytest.mark.parametrize("train", ["pioneer_m", "moving_forces", "sprung_unsprung_2dof"])

@@ -51,8 +51,8 @@ from vbi_exudyn.problem import SprungMassTrain, VBIProblem, beam_problem
 from vbi_exudyn.results.compare import nrmse
 from vbi_exudyn.results.result import Diagnostics, SimulationResult
 from vbi_exudyn.solvers import METHODS, solve
+from vbi_exudyn.vehicles import load_vehicle
 from vbi_exudyn.vehicles.trains import AxleLoads, Train
-from vbi_exudyn.vehicles.vehicle import load_vehicle
 
 L = 25.0
 EI = YANG_YAU_MATERIAL.E * YANG_YAU_SECTION.Iy
@@ -252,8 +252,10 @@ def sprung_case(beam, modes):
     speed = 100.0 / 3.6
     problem = beam_problem(beam, bridge, SprungMassTrain((vehicle,), (0.0,)), speed, 2.0e-4,
                            rail_transition_length=0.0)
+    # RK4 with 10 000 steps over the crossing (h = 90 µs; 20 000 steps change the peaks by
+    # < 1e-6 relative)
     kw = dict(L=L, EI=EI, m=MASS, Mv=vehicle.sprung_mass, kv=vehicle.stiffness,
-              cv=vehicle.damping, v=speed)
+              cv=vehicle.damping, v=speed, n_steps=10000)
     refs = {n: sprung_mass_modal(n_modes=n, **kw)
             for n in (bridge.modes_of_class("vertical").size, SPRUNG_CHECK_TERMS,
                       SPRUNG_TERMS)}

@@ -14,8 +14,8 @@ from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import ExternalLoads, SprungMassTrain, beam_problem
 from vbi_exudyn.solvers import ExudynOptions, solve
 from vbi_exudyn.track.irregularity import load_irregularity_csv
+from vbi_exudyn.vehicles import GRAVITY, dof_index, load_sprung_mass
 from vbi_exudyn.vehicles.trains import AxleLoads, paper_train
-from vbi_exudyn.vehicles.vehicle import GRAVITY, dof_index, load_sprung_mass
 
 # Yang & Yau (1997) benchmark beam (bridge_fem.simple defaults)
 L_BEAM, EI_BEAM, M_BEAM = 25.0, 2.87e9 * 2.9, 2303.0
@@ -167,7 +167,9 @@ def test_yang_yau_sprung_mass_against_modal_series(beam, beam_modes_undamped, sp
                            speed=v, dt=5e-4, run_in=0.0, rail_transition_length=0.0)
     r = solve(problem, "exudyn")
     t, mid, acc, force = sprung_mass_newmark(L_BEAM, EI_BEAM, M_BEAM, vehicle.sprung_mass,
-                                             vehicle.stiffness, v, n_modes=5, dt=1e-5)
+                                             vehicle.stiffness, v, n_modes=5, dt=2e-5)
+    # (2e-5 s: > 400 steps per period of the fifth mode, 120 Hz; Newmark's period error
+    # (ω h)² / 12 < 3e-5, far below the 0.5 % tolerance)
     on = r.time <= L_BEAM / v
     peak_mid = np.abs(r.bridge_displacement[on, 0]).max()
     peak_acc = np.abs(r.vehicle_acceleration[on, 0, 0]).max()

@@ -120,8 +120,8 @@ def test_speed_sweep_peaks_at_the_bridge_resonance_speed(tmp_path):
 def test_resonance_prediction_of_the_paper_train_on_the_beam():
     """d = 25 m (Pioneer M, 24.775 m, coupled with 0.225 m gaps), the beam's closed-form
     f1, and the vehicle's car-body bounce over L = 25 m for i = 1, 2."""
+    from vbi_exudyn.vehicles import load_vehicle
     from vbi_exudyn.vehicles.modes import vehicle_modes
-    from vbi_exudyn.vehicles.vehicle import load_vehicle
 
     problem = build_problem(parse_scenario(PAPER_BEAM))
     assert regular_spacing(problem.train) == pytest.approx(25.0, abs=1e-12)

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.vehicles import load_vehicle_parameters
 from vbi_exudyn.vehicles.trains import AxleLoads, Train, hslm_a, paper_train
-from vbi_exudyn.vehicles.vehicle import load_vehicle_parameters
 
 # EN 1991-2 Table E.1 (typed in from the standard's table, as quoted in the project's
 # reference/data-sources.md): N intermediate coaches, coach length D [m], bogie axle spacing

@@ -9,7 +9,7 @@ import pytest
 
 from vbi_exudyn import cli
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.vehicles.vehicle import (
+from vbi_exudyn.vehicles import (
     BODY_KEYS,
     CONTACT_LABELS,
     DOF_LABELS,
@@ -32,6 +32,7 @@ from vbi_exudyn.vehicles.vehicle import (
     spring_dampers,
     static_equilibrium,
 )
+from vbi_exudyn.vehicles.models import SprungMass
 
 VEHICLES_31DOF = ["pioneer_m", "pioneer_r"]
 
@@ -93,8 +94,9 @@ def test_sprung_mass_library_vehicles(name, mass, stiffness, damping, unsprung):
     assert vehicle.static_contact_force() == pytest.approx((mass + unsprung) * 9.81, rel=1e-14)
     f_expected = np.sqrt(stiffness / mass) / (2 * np.pi)
     assert vehicle.bounce_frequency_hz == pytest.approx(f_expected, rel=1e-14)
-    mats = vehicle.linear_matrices()
+    mats = SprungMass(vehicle).matrices()
     assert np.allclose(mats.K, stiffness * np.array([[1, -1], [-1, 1]]), rtol=1e-14, atol=0)
+    assert np.allclose(mats.M, np.diag([mass, unsprung]), rtol=1e-14, atol=0)
 
 
 def test_two_dof_vehicle_is_one_axle_of_pioneer_m():

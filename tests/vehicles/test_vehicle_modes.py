@@ -6,8 +6,8 @@ import pytest
 
 from vbi_exudyn import cli
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.vehicles import dof_index, linear_matrices, load_vehicle_parameters
 from vbi_exudyn.vehicles.modes import format_vehicle_modes, held_dof_indices, vehicle_modes
-from vbi_exudyn.vehicles.vehicle import dof_index, linear_matrices, load_vehicle_parameters
 
 CARBODY_LABELS = ["car-body bounce", "car-body pitch", "car-body yaw", "car-body lower sway",
                   "car-body upper sway"]

@@ -9,7 +9,7 @@ Relative wind on a vehicle running at v through a cross wind U: V_R² = U² + v�
 F_L = ½ ρ V_R² A C_L (+Z), rolling moment M_R = ½ ρ V_R² A h C_R overturning toward
 the leeward side, with the paper's C_S, C_L, C_R = 0.30, 0.25, 0.30 (Xu, Zhang & Xia
 2004), A and h the vehicle's ``wind_reference_area`` / ``wind_reference_height``
-(:class:`vbi_exudyn.vehicles.vehicle.VehicleParameters`). A coefficient may instead be a function
+(:class:`vbi_exudyn.vehicles.VehicleParameters`). A coefficient may instead be a function
 of β [rad]. They act at the car-body centre of mass as generalised forces on the car-body
 y, z and roll DOFs; roll φ is about +x with the +y side going up, so overturning toward
 +Y (wind toward +Y) is a negative roll moment: ``M_φ = −direction · M_R``. U = 0 means no
@@ -36,8 +36,9 @@ from vbi_exudyn._util.arrays import frozen_array
 from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.loads._common import AIR_DENSITY, check_direction
+from vbi_exudyn.vehicles.dofs import N_DOF_VEHICLE, dof_index
+from vbi_exudyn.vehicles.parameters import VehicleParameters
 from vbi_exudyn.vehicles.trains import Train
-from vbi_exudyn.vehicles.vehicle import N_DOF_VEHICLE, VehicleParameters, dof_index
 
 __all__ = [
     "Coefficient",
@@ -241,7 +242,7 @@ def vehicle_force_function(vehicles: Sequence[VehicleParameters], carbody_x: Cal
     -------
     VehicleWindForce
         Generalised forces on the car-body y [N], z [N] and roll [N m] DOFs (indices from
-        :func:`vbi_exudyn.vehicles.vehicle.dof_index`), zero elsewhere.
+        :func:`vbi_exudyn.vehicles.dof_index`), zero elsewhere.
     """
     vehicles = tuple(vehicles)
     if not vehicles or not all(isinstance(v, VehicleParameters) for v in vehicles):

@@ -31,8 +31,8 @@ from vbi_exudyn.track.irregularity import (
     load_irregularity_csv,
     no_irregularity,
 )
-from vbi_exudyn.vehicles.trains import AxleLoads, hslm_a, paper_train
-from vbi_exudyn.vehicles.vehicle import SprungMassParameters, VehicleParameters, load_vehicle
+from vbi_exudyn.vehicles import SprungMassParameters, VehicleParameters, load_vehicle
+from vbi_exudyn.vehicles.trains import hslm_a, paper_train
 
 __all__ = ["build_problem", "build_train"]
 
@@ -60,8 +60,7 @@ def build_train(scenario: Scenario) -> AnyTrain:
 
 def _train_length(train: AnyTrain) -> float:
     """First to last contact point [m] (as :attr:`VBIProblem.train_length`)."""
-    offsets = np.asarray(train.positions if isinstance(train, AxleLoads)
-                         else train.axle_offsets, dtype=float)
+    offsets = np.asarray(train.axle_offsets, dtype=float)
     return float(offsets.max() - offsets.min())
 
 

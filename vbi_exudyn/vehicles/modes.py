@@ -10,7 +10,7 @@ primary suspension, and the eigen-analysis shows the same. That leaves 19 DOF: c
 (5), bogies (2 × 5) and the four wheelset yaws.
 
 Frequencies are undamped: ``K φ = ω² M φ`` with the linear matrices of
-:func:`vbi_exudyn.vehicles.vehicle.linear_matrices` (no gravity/preload geometric stiffness).
+:func:`vbi_exudyn.vehicles.matrices.linear_matrices` (no gravity/preload geometric stiffness).
 
 Mode classification
 -------------------

@@ -157,7 +157,7 @@ class ExudynModel:
         n = self.n_modes
         diag = np.arange(n, dtype=float)
 
-        def sparse_diag(values):
+        def sparse_diag(values: np.ndarray) -> Any:
             mc = exu.MatrixContainer()
             mc.SetWithSparseMatrix(np.column_stack([diag, diag, values]), numberOfRows=n,
                                    numberOfColumns=n, useDenseMatrix=False)
@@ -280,7 +280,7 @@ class ExudynModel:
         exu, ei, mbs = self.exu, self.ei, self.mbs
         blocks = self.blocks
 
-        def dense(a):
+        def dense(a: np.ndarray) -> Any:
             mc = exu.MatrixContainer()
             mc.SetWithDenseMatrix(np.ascontiguousarray(a, dtype=float))
             return mc
