@@ -22,10 +22,22 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from threadpoolctl import threadpool_limits
 
 from bridge_fem.arch import ArchBridge, build_arch_bridge
 from bridge_fem.modal import modal_analysis
 from bridge_fem.simple import simply_supported_beam
+
+#: BLAS thread limit of a parallel worker (kept alive for the session)
+_WORKER_BLAS_LIMIT: list[Any] = []
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """In a pytest-xdist worker, one BLAS thread: two workers on two cores must not each
+    start a thread per core."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        _WORKER_BLAS_LIMIT.append(threadpool_limits(limits=1))
+
 
 #: The scenario files of the repository.
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -36,7 +48,16 @@ PAPER_CASES = ("paper_fig3_single", "paper_fig3_ten")
 @pytest.fixture(autouse=True, scope="session")
 def _private_cache_dir(tmp_path_factory):
     old = os.environ.get("VBI_CACHE_DIR")
-    os.environ["VBI_CACHE_DIR"] = str(tmp_path_factory.mktemp("vbi-cache"))
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        # parallel workers (pytest-xdist, the default run) share one cache folder of the
+        # run: cache entries are written atomically, so a basis one worker computed is
+        # reused by the other
+        folder = base.parent / "vbi-cache"
+        folder.mkdir(exist_ok=True)
+    else:
+        folder = tmp_path_factory.mktemp("vbi-cache")
+    os.environ["VBI_CACHE_DIR"] = str(folder)
     yield
     if old is None:
         os.environ.pop("VBI_CACHE_DIR", None)

@@ -19,7 +19,7 @@ from bridge_fem.model import FEModel
 from bridge_fem.simple import simply_supported_beam
 from bridge_fem.statics import solve_static
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.loads.wind import (
+from vbi_exudyn.loads import (
     DeckAerodynamics,
     VehicleAerodynamics,
     WindProfile,

@@ -131,8 +131,8 @@ def test_ten_vehicles_wheel_force_oscillates_about_static_load(ten_vehicles, rec
     on = r.on_bridge[:, 0, 0]
     P1 = r.wheel_normal_force[on, 0, 0, 0]
     mean = P1.mean()
-    record_property("wheel1_mean_kN", mean / 1e3)
-    record_property("wheel1_range_kN", (P1.min() / 1e3, P1.max() / 1e3))
+    record_property("wheel1_mean_kN", float(mean / 1e3))
+    record_property("wheel1_range_kN", (float(P1.min() / 1e3), float(P1.max() / 1e3)))
     assert abs(mean - STATIC_WHEEL_LOAD) <= 0.01 * STATIC_WHEEL_LOAD
     assert P1.std() > 1e3                                     # it does oscillate
     crossings = np.count_nonzero(np.diff(np.sign(P1 - STATIC_WHEEL_LOAD)))
@@ -148,7 +148,7 @@ def test_ten_vehicles_midspan_first_moves_up(ten_vehicles, record_property):
     x1 = r.contact_x[:, 0, 0]
     mid_x = 0.5 * (problem.track.x_start + problem.track.x_end)
     first_half = (x1 >= problem.track.x_start) & (x1 <= mid_x)
-    record_property("uplift_mm", 1e3 * d[first_half].max())
+    record_property("uplift_mm", float(1e3 * d[first_half].max()))
     assert d[first_half].max() > 5e-5
     moving = np.flatnonzero(np.abs(d) > 2e-5)
     assert d[moving[0]] > 0.0 and first_half[moving[0]]
@@ -163,9 +163,9 @@ def test_ten_vehicles_peaks(ten_vehicles, record_property, capsys):
     vehicle1_on = r.on_bridge[:, 0, :].any(axis=1)
     acc = r.carbody_acceleration[vehicle1_on, 0, :, 1]
     acc_all = np.abs(r.carbody_acceleration[..., 1]).max()
-    record_property("max_deflection_mm", -1e3 * d.min())
-    record_property("carbody_acc_vehicle1_centre", np.abs(acc[:, 0]).max())
-    record_property("carbody_acc_vehicle1_max", np.abs(acc).max())
+    record_property("max_deflection_mm", float(-1e3 * d.min()))
+    record_property("carbody_acc_vehicle1_centre", float(np.abs(acc[:, 0]).max()))
+    record_property("carbody_acc_vehicle1_max", float(np.abs(acc).max()))
     with capsys.disabled():
         print(f"\n[ten vehicles, {r.solver}, {problem.bridge.n_modes} modes] max midspan "
               f"deflection {-1e3 * d.min():.2f} mm; vehicle 1 car-body vertical acceleration on the "

@@ -38,7 +38,7 @@ hslm = 1
 
 [run]
 speed_kmh = 300.0
-dt = 0.002
+dt = 0.004            # 50 steps per period of the first mode (4.8 Hz)
 solver = "condensed"
 
 [irregularity]
@@ -58,7 +58,7 @@ n_vehicles = 2
 
 [run]
 speed_kmh = 200.0
-dt = 0.002
+dt = 0.004            # the sweep mechanics, not accuracy, are tested
 solver = "condensed"
 
 [irregularity]
@@ -408,7 +408,7 @@ def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
     base = (PAPER_BEAM.replace("n_vehicles = 2", "n_vehicles = 1")
             .replace("speed_kmh = 200.0", "speed_kmh = 350.0")
             .replace("seed = 3", "seed = 3\nmin_wavelength = 3.0")
-            .replace("dt = 0.002", "dt = 0.001"))
+            .replace("dt = 0.004", "dt = 0.001"))
     path = write_sweep(tmp_path, base, '[sweep.vary]\n"run.run_in" = [40.0, 180.0]\n'
                        '"irregularity.spectrum" = ["german_low", "fra_1"]\n')
     out = tmp_path / "out"

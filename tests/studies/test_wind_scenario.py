@@ -6,7 +6,7 @@ from bridge_fem.arch import arch_modal_analysis
 from bridge_fem.statics import solve_static
 from vbi_exudyn import build_problem, parse_scenario, solve
 from vbi_exudyn.cli import main
-from vbi_exudyn.loads.wind import bridge_modal_force_function, deck_wind_load
+from vbi_exudyn.loads import bridge_modal_force_function, deck_wind_load
 from vbi_exudyn.results.compare import nrmse
 
 

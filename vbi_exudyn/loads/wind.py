@@ -69,41 +69,10 @@ from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.loads._common import AIR_DENSITY, check_direction
 from vbi_exudyn.loads.line_loads import LineLoadMap, line_load_map
-from vbi_exudyn.loads.vehicle_wind import (
-    Coefficient,
-    VehicleAerodynamics,
-    VehicleWindForce,
-    VehicleWindForces,
-    carbody_centre_function,
-    exposed_fraction,
-    vehicle_force_function,
-    vehicle_steady_forces,
-)
-from vbi_exudyn.loads.wind_field import (
-    DEFAULT_F_MAX_HZ,
-    WindField,
-    WindFieldSettings,
-    generate_wind_field,
-)
-from vbi_exudyn.loads.wind_spectra import (
-    DEFAULT_COHERENCE_DECAY,
-    DEFAULT_DECK_HEIGHT,
-    U_SPECTRA,
-    VON_KARMAN,
-    W_SPECTRA,
-    WindProfile,
-    band_variance,
-    davenport_coherence,
-    davenport_factor,
-    friction_velocity_from_intensity,
-    friction_velocity_log_law,
-    points_along,
-    spectrum,
-    variance_ratio,
-)
+from vbi_exudyn.loads.wind_field import WindField
+from vbi_exudyn.loads.wind_spectra import DEFAULT_DECK_HEIGHT, WindProfile
 
 __all__ = [
-    "AIR_DENSITY",
     "PAPER_DECK_WIDTH",
     "DEFAULT_DECK_DEPTH",
     "DeckAerodynamics",
@@ -115,37 +84,6 @@ __all__ = [
     "rib_drag_load",
     "ModalWindForce",
     "bridge_modal_force_function",
-    # re-exported from vbi_exudyn.loads.line_loads
-    "LineLoadMap",
-    "line_load_map",
-    # re-exported from vbi_exudyn.loads.vehicle_wind
-    "Coefficient",
-    "VehicleAerodynamics",
-    "VehicleWindForces",
-    "vehicle_steady_forces",
-    "exposed_fraction",
-    "VehicleWindForce",
-    "vehicle_force_function",
-    "carbody_centre_function",
-    # re-exported from vbi_exudyn.loads.wind_field and vbi_exudyn.loads.wind_spectra
-    "WindField",
-    "WindFieldSettings",
-    "WindProfile",
-    "generate_wind_field",
-    "points_along",
-    "spectrum",
-    "band_variance",
-    "variance_ratio",
-    "friction_velocity_from_intensity",
-    "friction_velocity_log_law",
-    "davenport_coherence",
-    "davenport_factor",
-    "U_SPECTRA",
-    "W_SPECTRA",
-    "VON_KARMAN",
-    "DEFAULT_COHERENCE_DECAY",
-    "DEFAULT_DECK_HEIGHT",
-    "DEFAULT_F_MAX_HZ",
 ]
 
 #: The paper's bridge width [m] (deck reference width B).

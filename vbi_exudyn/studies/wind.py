@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.loads.wind import (
+from vbi_exudyn.loads import (
     DeckAerodynamics,
     VehicleAerodynamics,
     bridge_modal_force_function,

@@ -47,7 +47,7 @@ from vbi_exudyn.vehicles.dofs import (
 )
 from vbi_exudyn.vehicles.library import load_vehicle
 from vbi_exudyn.vehicles.matrices import linear_matrices
-from vbi_exudyn.vehicles.parameters import SprungMassParameters, VehicleParameters
+from vbi_exudyn.vehicles.parameters import SprungMassParameters, VehicleParameters, require_vehicle
 from vbi_exudyn.vehicles.statics import static_equilibrium
 
 __all__ = [
@@ -156,8 +156,7 @@ def vehicle_modes(params: VehicleParameters) -> VehicleModes:
     VehicleModes
         19 modes (31 DOF minus 12 held), sorted by frequency, each classified.
     """
-    if not isinstance(params, VehicleParameters):
-        raise InputError(f"params: must be a VehicleParameters, got {type(params).__name__}")
+    require_vehicle(params)
     matrices = linear_matrices(params)
     held = held_dof_indices()
     free = np.array([i for i in range(N_DOF_VEHICLE) if i not in held])
