@@ -1,0 +1,63 @@
+"""The HDF5 file of a :class:`~vbi_exudyn.results.result.SimulationResult`.
+
+Layout (h5py): one dataset per array field under ``/``, the metadata as attributes of the
+root group (``scenario_text``, ``seed``, ``solver``, ``versions``, ``diagnostics`` and the
+bridge point names as JSON). :func:`read_result` restores an equal object. Written
+atomically (:func:`vbi_exudyn._util.files.atomic_path`).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import fields
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from vbi_exudyn._util.files import atomic_path
+from vbi_exudyn.errors import InputError
+from vbi_exudyn.results.result import Diagnostics, SimulationResult
+
+__all__ = ["write_result", "read_result"]
+
+_METADATA = ("solver", "bridge_point_names", "scenario_text", "seed", "versions",
+             "wall_time", "diagnostics")
+_ARRAY_FIELDS = tuple(f.name for f in fields(SimulationResult) if f.name not in _METADATA)
+
+
+def write_result(path: str | Path, result: SimulationResult) -> Path:
+    """Write a result to HDF5 atomically (temporary file, then rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path, suffix=".h5") as tmp:
+        with h5py.File(tmp, "w") as h5:
+            for name in _ARRAY_FIELDS:
+                h5.create_dataset(name, data=np.asarray(getattr(result, name)),
+                                  compression="gzip", compression_opts=4)
+            h5.attrs["solver"] = result.solver
+            h5.attrs["bridge_point_names"] = json.dumps(list(result.bridge_point_names))
+            h5.attrs["scenario_text"] = result.scenario_text
+            h5.attrs["seed"] = json.dumps(result.seed)
+            h5.attrs["versions"] = json.dumps(result.versions)
+            h5.attrs["wall_time"] = result.wall_time
+            h5.attrs["diagnostics"] = json.dumps(result.diagnostics.as_dict())
+            h5.attrs["format"] = "vbi-exudyn result 1"
+    return path
+
+
+def read_result(path: str | Path) -> SimulationResult:
+    """Read a result written by :func:`write_result`."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such result file")
+    with h5py.File(path, "r") as h5:
+        arrays = {name: h5[name][()] for name in _ARRAY_FIELDS}
+        return SimulationResult(
+            solver=str(h5.attrs["solver"]),
+            bridge_point_names=tuple(json.loads(h5.attrs["bridge_point_names"])),
+            scenario_text=str(h5.attrs["scenario_text"]),
+            seed=json.loads(h5.attrs["seed"]),
+            versions=json.loads(h5.attrs["versions"]),
+            wall_time=float(h5.attrs["wall_time"]),
+            diagnostics=Diagnostics.from_dict(json.loads(h5.attrs.get("diagnostics", "{}"))),
+            **arrays)
