@@ -4,8 +4,13 @@ import pytest
 
 from vbi_exudyn.results.file import read_result, write_result
 from vbi_exudyn.results.result import SimulationResult
-from vbi_exudyn.results.safety import (Limits, contact_events, derailment_factor, offload_factor,
-                               safety_summary)
+from vbi_exudyn.results.safety import (
+    Limits,
+    contact_events,
+    derailment_factor,
+    offload_factor,
+    safety_summary,
+)
 
 N_T, N_V, N_A = 5, 2, 4
 P0 = 71.12e3
