@@ -49,13 +49,16 @@ def _draw(ax: Any, model: FEModel, xyz: np.ndarray, alpha: float = 1.0,
     ax.set_zlabel("Z [m]")
 
 
-def _save(fig: Figure, path: str | os.PathLike[str]) -> Path:
+def save_png(fig: Figure, path: str | os.PathLike[str], dpi: int = 150,
+             bbox_inches: str | None = "tight") -> Path:
+    """Write ``fig`` as a PNG atomically (the one figure writer of both packages; readers
+    see the old file or the whole new one); creates the folder; returns ``path``."""
     path = Path(path)
     if path.suffix.lower() != ".png":
         raise FEModelError(f"figure {str(path)!r}: the file name must end in .png")
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight")
+        fig.savefig(tmp, dpi=dpi, bbox_inches=bbox_inches)
     return path
 
 
@@ -66,7 +69,7 @@ def plot_model(model: FEModel, path: str | os.PathLike[str], title: str = "") ->
     _draw(ax, model, model.nodes)
     ax.legend(loc="upper left", fontsize=7)
     ax.set_title(title or f"{model.n_nodes} nodes, {model.n_dof} DOF")
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def plot_mode(model: FEModel, modal: ModalBridge, mode: int, path: str | os.PathLike[str],
@@ -90,7 +93,7 @@ def plot_mode(model: FEModel, modal: ModalBridge, mode: int, path: str | os.Path
     _draw(ax, model, deformed)
     ax.set_title(f"mode {mode}: {modal.frequencies_hz[mode - 1]:.3f} Hz, "
                  f"{modal.mode_class[mode - 1]}")
-    return _save(fig, path)
+    return save_png(fig, path)
 
 
 def _nice_factor(value: float) -> float:
@@ -179,4 +182,4 @@ def plot_deformed_shapes(model: FEModel, displacements: np.ndarray, titles: Sequ
         axes.append(ax)
     fig.suptitle(f"deformed shapes, displacements amplified x {scale:g} "
                  f"(largest translation {pad / scale * 1e3:.3g} mm)")
-    return _save(fig, path), axes
+    return save_png(fig, path), axes

@@ -10,7 +10,9 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from vbi_exudyn._util.files import atomic_path
+from bridge_fem.errors import FEModelError
+from bridge_fem.figures import save_png
+from vbi_exudyn.errors import InputError
 
 __all__ = ["new_figure", "save_figure"]
 
@@ -26,10 +28,9 @@ def new_figure(width: float, height: float) -> Figure:
 def save_figure(fig: Figure, path: str | Path, tight: bool = True) -> Path:
     """Write ``fig`` as a PNG atomically (readers see the old file or the whole new one);
     creates the folder; returns ``path``."""
-    path = Path(path)
     if tight:
         fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(path, suffix=".png") as tmp:
-        fig.savefig(tmp, dpi=DPI)
-    return path
+    try:
+        return save_png(fig, path, dpi=DPI, bbox_inches=None)
+    except FEModelError as exc:
+        raise InputError(str(exc)) from None
