@@ -28,6 +28,7 @@ _LAZY = {
     "Scenario": "vbi_exudyn.studies.schema",
     "load_scenario": "vbi_exudyn.studies.schema",
     "parse_scenario": "vbi_exudyn.studies.schema",
+    "override_scenario": "vbi_exudyn.studies.schema",
     "build_problem": "vbi_exudyn.studies.build",
     "run_scenario": "vbi_exudyn.studies.run",
     "solve_scenario": "vbi_exudyn.studies.run",
@@ -48,7 +49,8 @@ _LAZY = {
 
 __all__ = [
     "InputError", "SolverError",
-    "Scenario", "load_scenario", "parse_scenario", "build_problem", "run_scenario",
+    "Scenario", "load_scenario", "parse_scenario", "override_scenario", "build_problem",
+    "run_scenario",
     "solve_scenario", "write_run_outputs",
     "VBIProblem", "arch_problem", "beam_problem", "solve", "METHODS",
     "SimulationResult", "Diagnostics", "read_result", "write_result",
@@ -64,7 +66,7 @@ if TYPE_CHECKING:  # the same names for type checkers and IDEs
     from vbi_exudyn.studies.build import build_problem
     from vbi_exudyn.studies.outputs import write_run_outputs
     from vbi_exudyn.studies.run import run_scenario, solve_scenario
-    from vbi_exudyn.studies.schema import Scenario, load_scenario, parse_scenario
+    from vbi_exudyn.studies.schema import Scenario, load_scenario, override_scenario, parse_scenario
     from vbi_exudyn.viz.plots import fig3
 
 

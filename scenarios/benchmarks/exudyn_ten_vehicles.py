@@ -40,10 +40,11 @@ def main() -> None:
     args = parser.parse_args()
 
     scenario = vbi.load_scenario(SCENARIO)
-    changes = {key: value for key, value in (("modes_cutoff_hz", args.cutoff),
-                                             ("n_vehicles", args.vehicles), ("dt", args.dt))
+    changes = {key: value for key, value in (("bridge.modes_cutoff_hz", args.cutoff),
+                                             ("train.n_vehicles", args.vehicles),
+                                             ("run.dt", args.dt))
                if value is not None}
-    scenario = dataclasses.replace(scenario, **changes)
+    scenario = vbi.override_scenario(scenario, changes)
     print(f"scenario {SCENARIO.name}" + (f", overrides {changes}" if changes else "")
           + f"; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     t0 = time.perf_counter()

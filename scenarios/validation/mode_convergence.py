@@ -42,7 +42,6 @@ EN 1990 A2 use the code's own rule, every mode up to max(30 Hz, 1.5 f1, f3).
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 from pathlib import Path
 
@@ -116,9 +115,11 @@ def main() -> None:
     parser.add_argument("--vehicles", type=int, default=10)
     args = parser.parse_args()
     cutoffs = sorted(args.cutoffs)
-    scenario = dataclasses.replace(vbi.load_scenario(SCENARIO), n_vehicles=args.vehicles)
+    scenario = vbi.override_scenario(vbi.load_scenario(SCENARIO),
+                                     {"train.n_vehicles": args.vehicles})
     options = scenario.solver_options("exudyn")
-    problems = {fc: vbi.build_problem(dataclasses.replace(scenario, modes_cutoff_hz=fc))
+    problems = {fc: vbi.build_problem(vbi.override_scenario(scenario,
+                                                          {"bridge.modes_cutoff_hz": fc}))
                 for fc in cutoffs}
     full = problems[cutoffs[-1]].bridge
     vertical = full.frequencies_hz[full.modes_of_class("vertical")]

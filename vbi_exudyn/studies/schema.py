@@ -87,8 +87,10 @@ Speeds are given in km/h only under ``speed_kmh`` (DESIGN.md).
 """
 from __future__ import annotations
 
+import json
+import re
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
@@ -107,6 +109,7 @@ from vbi_exudyn.errors import InputError
 from vbi_exudyn.solvers import METHODS, SolverOptions, solver_class
 
 __all__ = ["Scenario", "WindSettings", "parse_scenario", "load_scenario", "read_input_file",
+           "override_scenario", "scenario_toml", "toml_value",
            "BRIDGES", "TRAIN_KINDS", "RUN_OPTION_KEYS"]
 
 _TABLES = {
@@ -444,3 +447,63 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file."""
     path = Path(path)
     return parse_scenario(read_input_file(path, "scenario"), path)
+
+
+# ----------------------------------------------------------------- writing scenarios
+def toml_value(value: Any) -> str:
+    """A value in TOML syntax (booleans, numbers, strings, lists, inline tables)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {toml_value(v)}"
+                               for k, v in value.items()) + "}"
+    raise InputError(f"value {value!r}: cannot be written to a scenario file")
+
+
+def _toml_key(key: str) -> str:
+    """A bare TOML key, or a quoted one."""
+    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
+
+
+def scenario_toml(data: dict[str, Any], header: str = "") -> str:
+    """TOML text of a scenario's data (tables of values), with ``header`` comment lines.
+
+    ``tomllib.loads`` of the text gives ``data`` back.
+    """
+    lines = [f"# {line}" for line in header.splitlines()]
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    lines += [f"{_toml_key(k)} = {toml_value(v)}" for k, v in data.items() if k not in tables]
+    for name, table in tables.items():
+        lines += ["", f"[{_toml_key(name)}]"]
+        lines += [f"{_toml_key(k)} = {toml_value(v)}" for k, v in table.items()]
+    return "\n".join(lines) + "\n"
+
+
+def override_scenario(scenario: Scenario, overrides: Mapping[str, Any]) -> Scenario:
+    """The scenario with ``{"table.key": value}`` overrides (e.g. ``{"bridge.modes_cutoff_hz":
+    20.0}``), its TOML text rewritten and validated again, so that results record what was
+    run (a :func:`dataclasses.replace` of the parsed fields would not change the text).
+
+    Raises
+    ------
+    InputError
+        A key not of the form ``table.key``, or an override the schema rejects.
+    """
+    data = tomllib.loads(scenario.text)
+    for key, value in overrides.items():
+        table, _, name = key.partition(".")
+        if not table or not name or "." in name:
+            raise InputError(f"{scenario.where}: override {key!r}: must be 'table.key'")
+        target = data.setdefault(table, {})
+        if not isinstance(target, dict):
+            raise InputError(f"{scenario.where}: override {key!r}: [{table}] is not a table")
+        target[name] = value
+    header = "\n".join(["overrides of " + scenario.name]
+                       + [f"{k} = {toml_value(v)}" for k, v in overrides.items()])
+    return parse_scenario(scenario_toml(data, header), scenario.path)

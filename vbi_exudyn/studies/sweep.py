@@ -48,14 +48,13 @@ from vbi_exudyn.results.safety import contact_events
 from vbi_exudyn.studies.build import build_problem
 from vbi_exudyn.studies.resonance import ResonanceSpeeds, resonance_speeds
 from vbi_exudyn.studies.run import solve_scenario
-from vbi_exudyn.studies.schema import parse_scenario
+from vbi_exudyn.studies.schema import parse_scenario, scenario_toml
 from vbi_exudyn.studies.sweep_spec import (
     SPEED_KEY,
     Sweep,
     SweepCase,
     load_sweep,
     parse_sweep,
-    scenario_toml,
 )
 from vbi_exudyn.studies.sweep_summary import (
     KEY_UNITS,

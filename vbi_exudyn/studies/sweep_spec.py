@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import copy
 import itertools
-import json
 import math
 import re
 import tomllib
@@ -44,9 +43,9 @@ from typing import Any
 from vbi_exudyn._util.checks import check_integer, check_keys
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.io.datafile import read_toml
-from vbi_exudyn.studies.schema import parse_scenario, read_input_file
+from vbi_exudyn.studies.schema import parse_scenario, read_input_file, scenario_toml, toml_value
 
-__all__ = ["SPEED_KEY", "SweepCase", "Sweep", "parse_sweep", "load_sweep", "scenario_toml"]
+__all__ = ["SPEED_KEY", "SweepCase", "Sweep", "parse_sweep", "load_sweep"]
 
 SPEED_KEY = "run.speed_kmh"
 _FILE_KEYS = (("bridge", "parameters"), ("irregularity", "file"))
@@ -176,39 +175,6 @@ def _values(value, where: str) -> tuple:
     return tuple(value)
 
 
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(v)}"
-                               for k, v in value.items()) + "}"
-    raise InputError(f"value {value!r}: cannot be written to a scenario file")
-
-
-def _toml_key(key: str) -> str:
-    return key if re.fullmatch(r"[A-Za-z0-9_-]+", key) else json.dumps(key)
-
-
-def scenario_toml(data: dict[str, Any], header: str = "") -> str:
-    """TOML text of a scenario's data (tables of values), with ``header`` comment lines.
-
-    ``tomllib.loads`` of the text gives ``data`` back.
-    """
-    lines = [f"# {line}" for line in header.splitlines()]
-    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
-    lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in data.items() if k not in tables]
-    for name, table in tables.items():
-        lines += ["", f"[{_toml_key(name)}]"]
-        lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines) + "\n"
-
-
 def _case_id(index: int, n_cases: int, parameters: tuple) -> str:
     last = [key.split(".")[1] for key, _ in parameters]
     parts = [f"{index:0{max(3, len(str(n_cases - 1)))}d}"]
@@ -302,7 +268,7 @@ def parse_sweep(text: str, path: str | Path) -> Sweep:
                                  "table")
             target[key_name] = _absolute_file(table_name, key_name, value, path.parent)
         header = "\n".join([f"sweep case {case_id}"]
-                           + [f"{k} = {_toml_value(v)}" for k, v in overrides.items()])
+                           + [f"{k} = {toml_value(v)}" for k, v in overrides.items()])
         case_text = scenario_toml(case_data, header)
         try:
             parse_scenario(case_text, base_path)
