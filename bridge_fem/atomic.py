@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "write_text_atomically", "write_bytes_atomically"]
+__all__ = ["atomic_path", "write_text_atomically"]
 
 
 @contextmanager
@@ -48,11 +48,4 @@ def write_text_atomically(path: str | os.PathLike[str], text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; return ``path``."""
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
-    return Path(path)
-
-
-def write_bytes_atomically(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically; return ``path``."""
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
     return Path(path)

@@ -608,7 +608,8 @@ class ModalRailTable:
     def n_modes(self) -> int:
         return int(self.coefficients.shape[2] // 2)
 
-    def stacked(self, x: ArrayLike, side: str = "right") -> tuple[np.ndarray, np.ndarray]:
+    def stacked(self, x: ArrayLike, side: str = "right",
+                n_derivatives: int = 3) -> tuple[np.ndarray, np.ndarray]:
         """The raw array behind :meth:`evaluate` (for solvers that want one buffer).
 
         Parameters
@@ -617,11 +618,14 @@ class ModalRailTable:
             Contact positions [m]; off-bridge positions give zero rows.
         side : {'right', 'left'}
             See :meth:`RailLine.locate`.
+        n_derivatives : {1, 2, 3}
+            Value only (the per-step update of position-level constraints), value and
+            slope, or value, slope and curvature (default).
 
         Returns
         -------
         on_bridge : (n_x,) bool array
-        rows : (n_x, 3, 2 n_modes) array
+        rows : (n_x, n_derivatives, 2 n_modes) array
             ``rows[:, d, :n_modes]`` is the d-th x-derivative (d = 0, 1, 2) of the
             vertical rail displacement per modal coordinate, ``rows[:, d, n_modes:]`` the
             lateral.
@@ -637,7 +641,10 @@ class ModalRailTable:
         t = np.where(on, x - xs[seg], 0.0)
         seg = np.where(on, seg, xs.size - 1)             # off the bridge: the zero segment
         # powers[x, d, k] = d^d/dt^d t^k = _POWER_FACTORS[d, k] t^_POWER_EXPONENTS[d, k]
-        powers = (t[:, None, None] ** _POWER_EXPONENTS) * _POWER_FACTORS
+        if n_derivatives not in (1, 2, 3):
+            raise FEModelError(f"n_derivatives must be 1, 2 or 3, got {n_derivatives!r}")
+        powers = ((t[:, None, None] ** _POWER_EXPONENTS[:n_derivatives])
+                  * _POWER_FACTORS[:n_derivatives])
         return on, powers @ self.coefficients.take(seg, axis=0)
 
     def evaluate(self, x: ArrayLike, side: str = "right") -> ModalRailRows:

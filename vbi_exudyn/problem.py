@@ -207,11 +207,7 @@ class VBIProblem:
         for name, rule in (("speed", "positive"), ("dt", "positive"), ("run_in", "nonnegative"),
                            ("gravity", "positive"), ("tail_time", "nonnegative"),
                            ("rail_transition_length", "nonnegative")):
-            value = getattr(self, name)
-            if isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(
-                    value, bool):
-                value = float(value)
-            object.__setattr__(self, name, check_number(value, rule, name))
+            object.__setattr__(self, name, check_number(getattr(self, name), rule, name))
         object.__setattr__(self, "bridge_points", tuple(self.bridge_points))
         check_models(self.vehicle_models)
         if 2.0 * self.rail_transition_length > self.track.x_end - self.track.x_start:

@@ -6,7 +6,7 @@ import os
 import pytest
 
 from bridge_fem import atomic
-from bridge_fem.atomic import atomic_path, write_bytes_atomically, write_text_atomically
+from bridge_fem.atomic import atomic_path, write_text_atomically
 from vbi_exudyn._util import files
 
 
@@ -20,9 +20,11 @@ def test_written_files_follow_the_umask(tmp_path, umask, mode):
     old = os.umask(umask)
     try:
         path = write_text_atomically(tmp_path / "a.json", "{}")
-        raw = write_bytes_atomically(tmp_path / "b.bin", b"\x00\x01")
+        with atomic_path(tmp_path / "b.png", suffix=".png") as tmp:   # written by name
+            tmp.write_bytes(b"\x00\x01")
     finally:
         os.umask(old)
+    raw = tmp_path / "b.png"
     assert path.read_text() == "{}" and raw.read_bytes() == b"\x00\x01"
     assert (path.stat().st_mode & 0o777, raw.stat().st_mode & 0o777) == (mode, mode)
 

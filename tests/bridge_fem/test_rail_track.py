@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from bridge_fem.errors import FEModelError
 from bridge_fem.modal import modal_analysis
@@ -241,6 +242,11 @@ def _check_table(rail, phi, x, side):
     np.testing.assert_array_equal(on, fast.on_bridge)
     np.testing.assert_array_equal(full[:, 0, :m], fast.vertical)
     np.testing.assert_array_equal(full[:, 2, m:], fast.lateral_dxx)
+    # the value-only (and value + slope) evaluation is the same rows
+    for n in (1, 2):
+        _, part = table.stacked(x, side=side, n_derivatives=n)
+        assert part.shape == (x.size, n, 2 * m)
+        np.testing.assert_allclose(part, full[:, :n], rtol=1e-14, atol=1e-14 * np.abs(full).max())
 
 
 @pytest.mark.parametrize("side", ["right", "left"])
@@ -261,6 +267,19 @@ def test_modal_table_equals_rows_times_phi_random_shapes(line, h, side):
     phi = rng.standard_normal((model.n_dof, 100))
     x = np.concatenate([rng.uniform(-1.0, 10.5, 40), RAIL_X])
     _check_table(rail, phi, x, side)
+
+
+def test_modal_table_of_a_sparse_basis_equals_the_dense_one(line):
+    """A sparse basis (the rail DOFs of a full FE model, as the condensed solver's FE
+    bridge uses) gives the table of the same basis held densely."""
+    model, _ = line
+    rail = _rail(line, 0.0)
+    columns = np.arange(0, model.n_dof, 3)
+    dense = np.zeros((model.n_dof, columns.size))
+    dense[columns, np.arange(columns.size)] = 1.0
+    sparse_table = ModalRailTable.from_modes(rail, sp.csr_matrix(dense))
+    np.testing.assert_array_equal(sparse_table.coefficients,
+                                  ModalRailTable.from_modes(rail, dense).coefficients)
 
 
 # --------------------------------------------------------------------- off bridge

@@ -6,6 +6,8 @@ import pytest
 import scipy.linalg
 
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.problem import SprungMassTrain, beam_problem
+from vbi_exudyn.solvers import ExudynOptions, ExudynSolver
 from vbi_exudyn.vehicles import (
     DOF_LABELS,
     MovingAxleLoad,
@@ -121,3 +123,19 @@ def test_a_train_mixes_no_model_kinds(pioneer):
         check_models([pioneer, SprungMass(load_sprung_mass("sprung_mass_1dof"))])
     with pytest.raises(InputError, match="at least one"):
         check_models([])
+
+
+def test_exudyn_refuses_a_model_without_a_builder(beam, beam_modes):
+    """A vehicle model class with no registered Exudyn builder: a one-line InputError at
+    build time (before any integration), naming the class; the linear switch builds it."""
+    class CustomSprungMass(SprungMass):
+        pass
+
+    params = load_sprung_mass("sprung_unsprung_2dof")
+    problem = beam_problem(beam, beam_modes, SprungMassTrain((params,), (0.0,)), speed=20.0,
+                           dt=1e-3, run_in=1.0)
+    problem.__dict__["vehicle_models"] = (CustomSprungMass(params),)   # a user's own model
+    with pytest.raises(InputError, match="no Exudyn builder for CustomSprungMass"):
+        ExudynSolver(problem).build()
+    model = ExudynSolver(problem, ExudynOptions(vehicle_model="linear")).build()
+    assert model.dof_index.shape == (1, 2)

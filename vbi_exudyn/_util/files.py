@@ -1,4 +1,4 @@
 """Atomic file output (the implementation lives in :mod:`bridge_fem.atomic`)."""
-from bridge_fem.atomic import atomic_path, write_bytes_atomically, write_text_atomically
+from bridge_fem.atomic import atomic_path, write_text_atomically
 
-__all__ = ["atomic_path", "write_text_atomically", "write_bytes_atomically"]
+__all__ = ["atomic_path", "write_text_atomically"]

@@ -267,9 +267,9 @@ class ContactLayout:
         sel = np.arange(axle.size)
 
         def component_rows(table: ModalRailTable) -> np.ndarray:
-            _, stacked = table.stacked(x)                    # (n_x, 3, 2 n_cols)
-            rows = stacked[pos].reshape(axle.size, 3, 2, n_cols)
-            return rows[sel, :n_derivatives, comp, :]        # (n_sel, d, n_cols)
+            _, stacked = table.stacked(x, n_derivatives=n_derivatives)  # (n_x, d, 2 n_cols)
+            rows = stacked[pos].reshape(axle.size, n_derivatives, 2, n_cols)
+            return rows[sel, :, comp, :]                     # (n_sel, d, n_cols)
 
         left = component_rows(self.left_table)
         if self.same_rails:

@@ -18,7 +18,7 @@ import exudyn as exu
 import numpy as np
 from exudyn import itemInterface as ei
 
-from vbi_exudyn.errors import SolverError
+from vbi_exudyn.errors import InputError, SolverError
 from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.solvers.common import VehicleBlocks, static_start, vehicle_blocks
 from vbi_exudyn.solvers.exudyn.options import ExudynOptions
@@ -139,7 +139,7 @@ class ExudynModel:
         try:
             return VEHICLE_BUILDERS[type(vehicle)]
         except KeyError:
-            raise SolverError(f"exudyn: no Exudyn builder for {type(vehicle).__name__}; "
+            raise InputError(f"exudyn: no Exudyn builder for {type(vehicle).__name__}; "
                               f"use vehicle_model='linear' or register one in "
                               f"VEHICLE_BUILDERS") from None
 
