@@ -58,6 +58,7 @@ Units: SI, N and N·m.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -75,17 +76,24 @@ SECTION_COMPONENTS = ("N", "Vy", "Vz", "T", "My", "Mz")
 __all__ = ["SECTION_COMPONENTS", "element_end_forces", "truss_axial_forces",
            "modal_element_forces", "modal_truss_axial_forces", "superpose",
            "section_forces", "beam_lengths", "end_forces_to_global", "end_force_operator",
-           "truss_axial_operator"]
+           "truss_axial_operator", "section_functionals", "element_at", "SectionFunctionals",
+           "clamped_section_forces"]
 
 
 # --------------------------------------------------------------------------- helpers
-def _group(model: FEModel, group: ElementGroup | str, kind: str) -> ElementGroup:
+def _find(model: FEModel, group: ElementGroup | str) -> ElementGroup:
+    """The group (by name: the model's group of that name)."""
     if isinstance(group, str):
         found = [g for g in model.groups if g.name == group]
         if not found:
             raise FEModelError(f"no element group {group!r}; the model has "
                                f"{[g.name for g in model.groups]}")
         group = found[0]
+    return group
+
+
+def _group(model: FEModel, group: ElementGroup | str, kind: str) -> ElementGroup:
+    group = _find(model, group)
     if group.kind != kind:
         hint = (" (use truss_axial_forces)" if group.kind == "truss" else
                 " (use element_end_forces)" if group.kind == "beam" else "")
@@ -327,3 +335,175 @@ def end_forces_to_global(model: FEModel, group: ElementGroup | str,
     for b, d in ((0, a["offset_i"]), (2, a["offset_j"])):
         glob[..., b + 1, :] += np.cross(d, glob[..., b, :])
     return np.asarray(glob.reshape(f.shape))
+
+
+# --------------------------------------------------------------------------- functionals
+@dataclass(frozen=True, eq=False)
+class SectionFunctionals:
+    """Section forces of chosen elements as linear functionals of the nodal displacements.
+
+    Row ``k`` is ``S_k(u) = weights[k] · u[dofs[k]]``: one section-force component of one
+    element at one position, exactly as :func:`section_forces` of
+    :func:`element_end_forces` (beams) or :func:`truss_axial_forces` (trusses) give it.
+    Being linear, the same row applied to a mode shape gives that mode's section force
+    (``weights · phi[dofs]``), so a solver evaluates it like a displacement output.
+
+    Attributes
+    ----------
+    dofs : (n, 12) int array
+        Global DOF indices of the element's two nodes.
+    weights : (n, 12) array
+        Weights [N/m, N/rad; N·m/m, N·m/rad].
+    components : tuple of str
+        The component of each row (:data:`SECTION_COMPONENTS`).
+    """
+
+    dofs: np.ndarray
+    weights: np.ndarray
+    components: tuple[str, ...]
+
+    def __call__(self, u: ArrayLike) -> np.ndarray:
+        """Values (n,) for displacements u (n_dof,), or (n, m) for u (n_dof, m)."""
+        u = np.asarray(u, dtype=float)
+        return np.einsum("nk,nk...->n...", self.weights, u[self.dofs])
+
+
+def section_functionals(model: FEModel, group: ElementGroup | str, elements: ArrayLike,
+                        xi: ArrayLike, components: ArrayLike) -> SectionFunctionals:
+    """The section-force functionals of one component per element (vectorised).
+
+    Parameters
+    ----------
+    model : FEModel
+    group : ElementGroup or str
+        A beam or truss group of ``model``.
+    elements : (n,) int array
+        0-based element indices within the group (repeat an index for more components).
+    xi : float or (n,) array
+        Position along each element, 0 at end i, 1 at end j (beams; trusses have one
+        constant axial force and ignore it).
+    components : (n,) str array
+        One of :data:`SECTION_COMPONENTS` per row (trusses: ``"N"`` only), in the
+        positive-face convention of :func:`section_forces`.
+
+    Returns
+    -------
+    SectionFunctionals
+    """
+    found = _find(model, group)
+    g = _group(model, found, "truss" if found.kind == "truss" else "beam")
+    idx = _elements(g, elements)
+    comps = tuple(str(c) for c in np.atleast_1d(np.asarray(components)))
+    if len(comps) != idx.size:
+        raise FEModelError(f"group {g.name!r}: need one component per element, got "
+                           f"{len(comps)} for {idx.size}")
+    allowed = ("N",) if g.kind == "truss" else SECTION_COMPONENTS
+    bad = [c for c in comps if c not in allowed]
+    if bad:
+        raise FEModelError(f"group {g.name!r} ({g.kind} elements): component {bad[0]!r} "
+                           f"is not one of {list(allowed)}")
+    dofs = element_dofs(g.connectivity[idx])
+    if g.kind == "truss":
+        return SectionFunctionals(dofs, truss_axial_operator(model, g, idx), comps)
+    xi = np.broadcast_to(np.asarray(xi, dtype=float), (idx.size,))
+    if np.any((xi < 0.0) | (xi > 1.0)):
+        raise FEModelError("xi must lie in [0, 1] (0 at end i, 1 at end j)")
+    S = end_force_operator(model, g, idx)                      # (n, 12, 12)
+    c = np.array([SECTION_COMPONENTS.index(name) for name in comps])
+    rows = np.arange(idx.size)
+    weights = -(1.0 - xi)[:, None] * S[rows, c] + xi[:, None] * S[rows, 6 + c]
+    return SectionFunctionals(dofs, weights, comps)
+
+
+def element_at(model: FEModel, group: ElementGroup | str, x: float,
+               y: float = 0.0) -> tuple[int, float]:
+    """The element of a group at plan position (x, y) and the position along it.
+
+    Beams: among the elements whose end nodes span ``x`` (in X), the one whose midpoint
+    is nearest to ``(x, y)`` in plan; ``xi`` where it crosses ``x`` (0.5 for an element
+    across the deck, whose ends have one X). Trusses (hangers): the element whose
+    midpoint is nearest to ``(x, y)`` in plan, ``xi = 0.5``.
+
+    Returns
+    -------
+    (element, xi) : (int, float)
+        0-based index within the group and the relative position along it.
+
+    Raises
+    ------
+    FEModelError
+        No beam element of the group spans ``x`` (its X range is named).
+    """
+    found = _find(model, group)
+    g = _group(model, found, "truss" if found.kind == "truss" else "beam")
+    ends = model.nodes[g.connectivity][:, :, :2]               # (n_el, 2, 2) plan x, y
+    mid = ends.mean(axis=1)
+    distance = np.hypot(mid[:, 0] - x, mid[:, 1] - y)
+    if g.kind == "truss":
+        k = int(np.argmin(distance))
+        return k, 0.5
+    lo, hi = ends[:, :, 0].min(axis=1), ends[:, :, 0].max(axis=1)
+    tol = 1e-9 * max(1.0, float(np.abs(ends[:, :, 0]).max()))
+    spans = np.flatnonzero((lo - tol <= x) & (x <= hi + tol))
+    if spans.size == 0:
+        raise FEModelError(f"group {g.name!r}: no element spans x = {x:g} m (the group "
+                           f"lies at x = {lo.min():g}..{hi.max():g} m)")
+    k = int(spans[np.argmin(distance[spans])])
+    x_i, x_j = ends[k, 0, 0], ends[k, 1, 0]
+    xi = 0.5 if abs(x_j - x_i) <= tol else float(np.clip((x - x_i) / (x_j - x_i), 0, 1))
+    return k, xi
+
+
+def clamped_section_forces(length: float, a: ArrayLike, s: float,
+                           component: str) -> np.ndarray:
+    r"""Section force at ``s`` of a beam clamped at both ends under a unit transverse
+    point force at ``a`` (the element-load term of a loaded element).
+
+    The section forces of an element are those of its nodal displacements
+    (:func:`section_forces`) plus the forces of the loads ON it with both ends held
+    fixed (the fixed-end solution; Przemieniecki 1968, §5.10; any frame-analysis text).
+    For a unit force at ``a`` (``b = ℓ − a``) in local +z the clamped beam has the end
+    moment and shear (sagging positive, upward force ``P = −1``)
+
+    .. math:: M_i = -P\,a b^2/\ell^2, \qquad R_i = P\,b^2 (3a + b)/\ell^3,
+              \qquad M(s) = M_i + R_i s - P\langle s - a\rangle,
+
+    and in the positive-face convention of :func:`section_forces` ``My = −M``,
+    ``Vz = −(R_i − P H(s − a))`` (so that ``dMy/dx = Vz``); a unit force in local +y
+    gives ``Mz = +M`` and ``Vy = −(R_i − P H(s − a))`` (``dMz/dx = −Vy``). Axial force
+    and torque are not produced by a transverse force on the axis (0).
+
+    Parameters
+    ----------
+    length : float
+        Element length ℓ [m], > 0.
+    a : array_like
+        Load positions from end i [m]; outside [0, ℓ] the load is not on the element (0).
+    s : float
+        Section position from end i [m], in [0, ℓ].
+    component : str
+        One of :data:`SECTION_COMPONENTS`; the load is in local z for ``Vz``, ``My``
+        and in local y for ``Vy``, ``Mz``.
+
+    Returns
+    -------
+    array, shape of ``a``
+        Section force per unit force [N/N, N·m/N].
+    """
+    if component not in SECTION_COMPONENTS:
+        raise FEModelError(f"component must be one of {SECTION_COMPONENTS}, got "
+                           f"{component!r}")
+    a = np.asarray(a, dtype=float)
+    ell = float(length)
+    on = (a >= 0.0) & (a <= ell)
+    if component in ("N", "T"):
+        return np.zeros_like(a)
+    P = -1.0                                  # unit force in the local +axis, downward P
+    b = ell - a
+    M_i = -P * a * b ** 2 / ell ** 2
+    R_i = P * b ** 2 * (3.0 * a + b) / ell ** 3
+    past = s > a                              # the section lies beyond the load
+    moment = M_i + R_i * s - P * np.where(past, s - a, 0.0)
+    shear = -(R_i - P * past)
+    value = {"My": -moment, "Vz": shear, "Mz": moment, "Vy": shear}[component]
+    return np.where(on, value, 0.0)

@@ -86,6 +86,9 @@ from typing import Any
 
 import numpy as np
 
+from bridge_fem.elements.beam import beam_local_axes
+from bridge_fem.errors import FEModelError
+from bridge_fem.member_forces import section_functionals
 from bridge_fem.modal import ModalBridge
 from bridge_fem.modal_file import ModalModelFile, fields_equal
 from bridge_fem.modal_import import rail_table_from_shapes, track_pairs
@@ -100,7 +103,9 @@ from vbi_exudyn.vehicles.dofs import GRAVITY
 from vbi_exudyn.vehicles.models import VehicleModel, check_models
 from vbi_exudyn.vehicles.trains import AnyTrain, AxleLoads, SprungMassTrain, Train
 
-__all__ = ["VBIProblem", "BridgeTrack", "BridgePoint", "ExternalLoads", "AnyTrain",
+__all__ = ["VBIProblem", "BridgeTrack", "BridgePoint", "MemberOutput", "RailSegment",
+           "member_output", "ExternalLoads",
+           "AnyTrain",
            "SprungMassTrain", "arch_problem", "beam_problem", "modal_file_problem",
            "BRIDGE_DOFS",
            "MAX_SPEED_M_S", "result_bytes", "check_accuracy", "STEPS_PER_PERIOD_REFUSE",
@@ -245,6 +250,82 @@ class BridgePoint:
 
 
 @dataclass(frozen=True)
+class RailSegment:
+    """A member output's element lies along a rail line: loads ON it add the clamped-beam
+    section force (:func:`bridge_fem.member_forces.clamped_section_forces`), the element
+    load term that nodal displacements cannot give.
+
+    Attributes
+    ----------
+    x_i : float
+        Track position of the element's end i [m].
+    direction : float
+        +1 when end j lies at larger x, −1 otherwise.
+    length : float
+        Element length [m].
+    position : float
+        Section position from end i [m].
+    component : str
+        The section-force component (:data:`bridge_fem.member_forces.SECTION_COMPONENTS`).
+    axis : (float, float, float)
+        Global components of the local axis the component's load acts along (local z for
+        Vz and My, local y for Vy and Mz).
+    left, right : bool
+        The element is a segment of the left / right rail line.
+    """
+
+    x_i: float
+    direction: float
+    length: float
+    position: float
+    component: str
+    axis: tuple[float, float, float]
+    left: bool
+    right: bool
+
+
+@dataclass(frozen=True, eq=False)
+class MemberOutput:
+    """A section force of the bridge as an output: a linear functional of the nodal
+    displacements, ``S(u) = weights · u[dofs]``
+    (:func:`bridge_fem.member_forces.section_functionals`).
+
+    Attributes
+    ----------
+    name : str
+        Label, e.g. ``'girder_midspan_My'``.
+    dofs : (12,) int array
+        FE DOF indices (the element's two nodes).
+    weights : (12,) array
+        Weights per DOF [N/m, N/rad or N·m/m, N·m/rad].
+    unit : {'N', 'N m'}
+        Unit of the force: ``'N'`` for N, Vy, Vz; ``'N m'`` for T, My, Mz.
+    segment : RailSegment or None
+        Where the element lies along a rail line (its element-load term), else None.
+
+    Build with :func:`member_output`.
+    """
+
+    name: str
+    dofs: np.ndarray
+    weights: np.ndarray
+    unit: str
+    segment: RailSegment | None = None
+
+    def __post_init__(self) -> None:
+        dofs = np.asarray(self.dofs, dtype=np.int64).ravel()
+        weights = np.asarray(self.weights, dtype=float).ravel()
+        if dofs.shape != weights.shape or dofs.size == 0:
+            raise InputError(f"member_outputs: {self.name}: dofs and weights must be two "
+                             f"equal non-empty vectors, got {dofs.shape} and "
+                             f"{weights.shape}")
+        if not np.all(np.isfinite(weights)):
+            raise InputError(f"member_outputs: {self.name}: non-finite weights")
+        object.__setattr__(self, "dofs", dofs)
+        object.__setattr__(self, "weights", weights)
+
+
+@dataclass(frozen=True)
 class ExternalLoads:
     """Time-dependent external loads, applied identically by both solvers.
 
@@ -289,6 +370,12 @@ class VBIProblem:
         Free vibration after the last axle leaves the bridge [s].
     bridge_points : tuple of BridgePoint
         Output points (displacement and acceleration histories).
+    member_outputs : tuple of MemberOutput
+        Section forces to record (histories in ``SimulationResult.member_force``); they
+        need ``fe_model`` (their DOFs are its DOFs).
+    member_static_correction : bool
+        Add the static correction of the truncated modes to the member forces of a modal
+        solver (:func:`vbi_exudyn.solvers.common.member_force_terms`; default True).
     external_loads : ExternalLoads
     fe_model : FEModel or None
         The full FE model behind ``bridge`` (for full-FE verification runs).
@@ -317,6 +404,8 @@ class VBIProblem:
     gravity: float = GRAVITY
     tail_time: float = 0.0
     bridge_points: tuple[BridgePoint, ...] = ()
+    member_outputs: tuple[MemberOutput, ...] = ()
+    member_static_correction: bool = True
     external_loads: ExternalLoads = field(default_factory=ExternalLoads)
     fe_model: FEModel | None = None
     scenario_text: str = ""
@@ -369,8 +458,9 @@ class VBIProblem:
                              f"time steps, more than the bound {MAX_STEPS} "
                              "(vbi_exudyn._util.budget.MAX_STEPS)")
         n_dof = max((m.n_dof for m in self.vehicle_models), default=0)
+        n_outputs = len(self.bridge_points) + len(self.member_outputs)
         check_budget(f"the time histories ({n_steps:.4g} steps)",
-                     result_bytes(n_steps, self.bridge.n_modes, len(self.bridge_points),
+                     result_bytes(n_steps, self.bridge.n_modes, n_outputs,
                                   self.n_vehicles, n_dof, self.axle_offsets.shape[1]),
                      f"dt: {self.dt:g} s")
         frequencies = np.asarray(self.bridge.frequencies_hz, dtype=float)
@@ -383,6 +473,20 @@ class VBIProblem:
                 raise InputError("bridge_points: items must be BridgePoint")
             if not 0 <= p.node < n_dof // 6:
                 raise InputError(f"bridge_points: {p.name}: node {p.node} is not in the model")
+        object.__setattr__(self, "member_outputs", tuple(self.member_outputs))
+        if self.member_outputs and self.fe_model is None:
+            raise InputError("member_outputs: need the FE model (fe_model) the section "
+                             "forces are defined on")
+        for m in self.member_outputs:
+            if not isinstance(m, MemberOutput):
+                raise InputError("member_outputs: items must be MemberOutput")
+            if m.dofs.min() < 0 or m.dofs.max() >= n_dof:
+                raise InputError(f"member_outputs: {m.name}: a DOF is not in the model")
+        names = [p.name for p in self.bridge_points] + [m.name for m in self.member_outputs]
+        if len(set(names)) != len(names):
+            twice = sorted({n for n in names if names.count(n) > 1})
+            raise InputError(f"bridge_points, member_outputs: names must be unique, "
+                             f"{twice[0]!r} is given twice")
         x_lo, x_hi = self.contact_x_range
         lo, hi = self.irregularity.x_range_m or (-np.inf, np.inf)
         if x_lo < lo or x_hi > hi:
@@ -561,6 +665,51 @@ class VBIProblem:
         """Static normal force of every wheel on rigid level rails [N], shape
         (n_vehicles, n_axles, 2) (left, right; a single contact point repeats its force)."""
         return np.array([m.static_wheel_loads(self.gravity) for m in self.vehicle_models])
+
+
+def member_output(problem: VBIProblem, name: str, group: str, element: int, xi: float,
+                  component: str) -> MemberOutput:
+    """The section force ``component`` of element ``element`` of ``group`` at ``xi`` (0 at
+    end i, 1 at end j) of the problem's FE model, as a :class:`MemberOutput` named
+    ``name``, with its :class:`RailSegment` when the element joins two consecutive nodes
+    of a rail line of ``problem.track``.
+
+    Raises
+    ------
+    InputError
+        No FE model, or what :func:`bridge_fem.member_forces.section_functionals` refuses.
+    """
+    model = problem.fe_model
+    if model is None:
+        raise InputError(f"member output {name}: the problem has no FE model")
+    try:
+        rows = section_functionals(model, group, [element], xi, [component])
+    except FEModelError as exc:
+        raise InputError(f"member output {name}: {exc}") from None
+    unit = "N m" if component in ("T", "My", "Mz") else "N"
+    found = next(g for g in model.groups if g.name == group)
+    segment = None
+    if found.kind == "beam" and component in ("Vy", "Vz", "My", "Mz"):
+        node_i, node_j = (int(n) for n in found.connectivity[element])
+        on = [_joins(rail, node_i, node_j) for rail in (problem.track.left,
+                                                         problem.track.right)]
+        if any(on):
+            ends = model.nodes[[node_i, node_j]]
+            assert found.ref_vector is not None  # add_beams always sets it
+            axes = beam_local_axes(ends[None], found.ref_vector[element][None])[0]
+            axis = axes[2] if component in ("Vz", "My") else axes[1]
+            length = float(np.linalg.norm(ends[1] - ends[0]))
+            segment = RailSegment(
+                float(ends[0, 0]), 1.0 if ends[1, 0] > ends[0, 0] else -1.0, length,
+                float(xi) * length, component,
+                (float(axis[0]), float(axis[1]), float(axis[2])), on[0], on[1])
+    return MemberOutput(name, rows.dofs[0], rows.weights[0], unit, segment)
+
+
+def _joins(rail: RailLine, node_i: int, node_j: int) -> bool:
+    """True when nodes i and j are consecutive nodes of ``rail``."""
+    where = {int(n): k for k, n in enumerate(rail.nodes)}
+    return node_i in where and node_j in where and abs(where[node_i] - where[node_j]) == 1
 
 
 def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,

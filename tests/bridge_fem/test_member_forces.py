@@ -19,12 +19,16 @@ from bridge_fem.assembly import element_dofs
 from bridge_fem.elements.shell import shell_matrices
 from bridge_fem.errors import FEModelError
 from bridge_fem.member_forces import (
+    SECTION_COMPONENTS,
     beam_lengths,
+    clamped_section_forces,
+    element_at,
     element_end_forces,
     end_forces_to_global,
     modal_element_forces,
     modal_truss_axial_forces,
     section_forces,
+    section_functionals,
     superpose,
     truss_axial_forces,
 )
@@ -380,3 +384,57 @@ def test_errors(ss_beam):
         section_forces(np.zeros((3, 12)), 1.5)
     with pytest.raises(FEModelError, match="q must have shape"):
         superpose(np.zeros((4, 3, 12)), np.zeros((2, 5)))
+
+
+# ----------------------------------------------------------- functionals, clamped term
+def test_section_functionals_equal_section_forces(ss_beam):
+    """The functional rows give what section_forces of the end forces give, for every
+    component at several positions (a random displacement field)."""
+    model = ss_beam.model
+    u = np.random.default_rng(3).normal(size=model.n_dof)
+    elements = np.repeat([0, 7, 39], 6)
+    comps = list(SECTION_COMPONENTS) * 3
+    for xi in (0.0, 0.3, 1.0):
+        rows = section_functionals(model, "girder", elements, xi, comps)
+        expected = section_forces(element_end_forces(model, "girder", [0, 7, 39], u), xi)
+        np.testing.assert_allclose(rows(u), expected.ravel(), rtol=1e-12, atol=1e-6)
+
+
+@pytest.mark.parametrize("x, y, element, xi", [(0.0, 0.0, 0, 0.0), (12.5, 0.0, 19, 1.0),
+                                              (13.1, 2.0, 20, 0.96), (25.0, 0.0, 39, 1.0)])
+def test_element_at_beam(ss_beam, x, y, element, xi):
+    k, at = element_at(ss_beam.model, "girder", x, y)
+    assert k == element
+    assert at == pytest.approx(xi, abs=1e-9)
+
+
+@pytest.mark.parametrize("component", ["My", "Vz", "Mz", "Vy", "N", "T"])
+@pytest.mark.parametrize("load_node", [3, 10, 17])
+def test_clamped_section_forces_against_fine_fe(component, load_node):
+    """The clamped-beam element-load term against a clamped beam of 20 elements with the
+    unit load at a node: every section (element ends) to 1e-9 of the largest value.
+    The load in local y (Vy, Mz) is checked through the symmetric load in +Y."""
+    ell, n_el = 2.0, 20
+    x = np.linspace(0.0, ell, n_el + 1)
+    model = FEModel(np.column_stack([x, np.zeros_like(x), np.zeros_like(x)]))
+    beam = simply_supported_beam(SPAN, N_EL).model.groups[0]
+    conn = np.column_stack([np.arange(n_el), np.arange(1, n_el + 1)])
+    model.add_beams("beam", conn, beam.section, beam.material, (0.0, 0.0, 1.0))
+    model.fix([0, n_el], "fixed")
+    load = np.zeros(model.n_dof)
+    in_y = component in ("Vy", "Mz")
+    load[6 * load_node + (1 if in_y else 2)] = 1.0   # local y = global Y here
+    u = solve_static(model, load)
+    f = element_end_forces(model, "beam", None, u)
+    c = SECTION_COMPONENTS.index(component)
+    a = x[load_node]
+    # sections at the ends of each element: xi = 0.5 avoids the jump of the shear
+    for k in range(n_el):
+        s = x[k] + 0.5 * (x[k + 1] - x[k])
+        fe = section_forces(f[k:k + 1], 0.5)[0, c]
+        closed = clamped_section_forces(ell, a, s, component)
+        assert closed == pytest.approx(fe, abs=1e-9 * max(1.0, np.abs(f).max()))
+
+
+def test_clamped_section_forces_outside_the_element_is_zero():
+    assert np.all(clamped_section_forces(2.0, [-0.1, 2.1], 1.0, "My") == 0.0)

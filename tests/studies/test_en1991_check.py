@@ -8,9 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.sparse.linalg import splu
 
 from bridge_fem.beam_file import load_beam_bridge
 from bridge_fem.modal import modal_analysis
+from vbi_exudyn import build_problem, parse_scenario, solve_scenario
 from vbi_exudyn.cli.main import main
 from vbi_exudyn.studies.en1991_check import (
     determinant_length,
@@ -84,7 +86,8 @@ def test_small_check_end_to_end(tmp_path, capsys):
         assert (out / name).is_file(), name
     summary = json.loads((out / "check.json").read_text(encoding="utf-8"))
     assert status == (0 if summary["passed"] else 1)
-    assert "deck_acceleration" in printed and "not computed" in printed
+    assert "deck_acceleration" in printed and "deck_end_rotation" in printed
+    assert "not computed" not in printed
     with open(out / "check.csv", encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
     spec = load_check(spec_path)
@@ -106,6 +109,99 @@ def test_small_check_end_to_end(tmp_path, capsys):
                                                          "dynamic_ratio_vs_Phi2"]
     ratio = float(best["dynamic_ratio [-]"])
     assert ratio == pytest.approx(float(best["y_dyn [m]"]) / float(best["y_stat [m]"]))
+    _recompute_case(out, best, bridge)
+
+
+def _recompute_case(out, row, bridge):
+    """One case of the check run again by hand: the deck acceleration over EVERY deck
+    node and the end rotations from the modal coordinates and Φ directly (not through
+    the output points), the midspan deflection likewise; the check's values to 1e-9."""
+    text = (out / "inputs" / "base.toml").read_text(encoding="utf-8")
+    speed, train = float(row["speed_kmh [km/h]"]), int(row["train"].split("A")[1])
+    text = text.replace("hslm = 1\n", f"hslm = {train}\n")
+    text = text[:text.index("speed_kmh")] + f"speed_kmh = {speed!r}\n" + \
+        text[text.index("\n", text.index("speed_kmh")) + 1:]
+    scenario = parse_scenario(text, out / "inputs" / "again.toml")
+    problem = build_problem(scenario)
+    result = solve_scenario(scenario, problem)
+    phi, nodes = problem.bridge.phi, np.asarray(bridge.deck_nodes)
+    acc = result.modal_acceleration @ phi[6 * nodes + 2].T        # (n_t, n_nodes) a_z
+    disp = result.modal_displacement @ phi[6 * nodes + 2].T
+    rot = result.modal_displacement @ phi[6 * nodes + 4].T        # r_y
+    x = bridge.model.nodes[nodes, 0]
+    assert float(row["deck_acceleration [m/s2]"]) == pytest.approx(np.abs(acc).max(),
+                                                                   rel=1e-9)
+    k = int(np.argmax(np.abs(acc).max(axis=0)))
+    assert float(row["deck_acceleration_x [m]"]) == pytest.approx(x[k])
+    ends = [int(np.argmin(x)), int(np.argmax(x))]
+    assert float(row["deck_end_rotation [rad]"]) == pytest.approx(
+        np.abs(rot[:, ends]).max(), rel=1e-9)
+    mid = int(np.argmin(np.abs(x - 0.5 * L)))
+    assert float(row["y_dyn [m]"]) == pytest.approx(np.abs(disp[:, mid]).max(), rel=1e-9)
+
+
+TWO_SPANS = """[beam]
+spans = [12.0, 15.0]
+elements_per_span = 12
+
+[[beam.segment]]
+EI = 1.97e10
+mass = 8000.0
+ballast_mass = 7000.0
+"""
+
+
+def test_two_span_beam_checks_each_span(tmp_path):
+    """A two-span continuous beam: the deflection ratio is taken at both midspans (the
+    governing span reported), y_stat of each span from its own influence line against
+    an independent sum over the axles of the static FE deflection, and the points cover
+    the whole deck."""
+    beam = tmp_path / "two.toml"
+    beam.write_text(TWO_SPANS, encoding="utf-8")
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text(SPEC.replace(BEAM.as_posix(), beam.as_posix())
+                         .replace('["hslm_a1", "hslm_a5"]', '["hslm_a1"]')
+                         .replace("min_speed_kmh = 200.0", "min_speed_kmh = 280.0"),
+                         encoding="utf-8")
+    out = tmp_path / "out"
+    assert main(["check", str(spec_path), "--out", str(out), "--quiet"]) in (0, 1)
+    summary = json.loads((out / "check.json").read_text(encoding="utf-8"))
+    bridge = load_beam_bridge(beam)
+    with open(out / "check.csv", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    assert {r["span"] for r in rows} <= {"1", "2"}
+    y_stat = summary["static_deflection_m"]["beam_mass_1.toml:HSLM-A1"]
+    assert len(y_stat) == 2
+    model, train = bridge.model, hslm_a(1)
+    nodes = np.asarray(bridge.deck_nodes)
+    x = model.nodes[nodes, 0]
+    # the train crawling in 0.05 m steps, each axle as its consistent nodal loads
+    # (cubic Hermite: exact for the Euler-Bernoulli elements), one factorisation
+    first = x[0] + np.arange(0.0, np.ptp(x) + train.length + 0.05, 0.05)
+    load = np.zeros((model.n_dof, first.size))
+    for pos_all, P in zip((first[:, None] - train.positions[None, :]).T, train.loads):
+        on = (pos_all >= x[0]) & (pos_all <= x[-1])
+        col, pos = np.flatnonzero(on), pos_all[on]
+        i = np.clip(np.searchsorted(x, pos, side="right") - 1, 0, x.size - 2)
+        h = x[i + 1] - x[i]
+        t = (pos - x[i]) / h
+        for node, dof, value in ((nodes[i], 2, -(1 - 3 * t**2 + 2 * t**3)),
+                                 (nodes[i], 4, h * (t - 2 * t**2 + t**3)),
+                                 (nodes[i + 1], 2, -(3 * t**2 - 2 * t**3)),
+                                 (nodes[i + 1], 4, h * (-t**2 + t**3))):
+            np.add.at(load, (6 * node + dof, col), P * value)
+    K, _ = model.assemble()
+    free = model.free_dofs
+    u = np.zeros_like(load)
+    u[free] = splu(K[free][:, free].tocsc()).solve(load[free])
+    for span, (a, b) in enumerate(zip(bridge.support_x[:-1], bridge.support_x[1:])):
+        mid = nodes[np.argmin(np.abs(x - 0.5 * (a + b)))]
+        # 1e-4: the two crawls step on different 0.05 m grids (the maximum between them)
+        assert y_stat[span] == pytest.approx(-u[6 * mid + 2].min(), rel=1e-4)
+    base = (out / "inputs" / "base.toml").read_text(encoding="utf-8")
+    assert base.count("[[output.point]]") == (2 * 12 + 1 - 3) + 2   # not supports; ends
+    for name in ("span1_mid", "span2_mid", "end_start", "end_end"):
+        assert f'name = "{name}"' in base
 
 
 @pytest.mark.parametrize("change, key", [

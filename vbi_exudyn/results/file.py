@@ -23,8 +23,9 @@ significant digits); :func:`read_storage` tells how a file was stored. The solve
 :class:`~vbi_exudyn.results.result.Diagnostics` (``n_steps`` included) describe the run
 as computed, not as stored.
 
-Files written before ``bridge_span``, ``mode_frequency_hz``, ``mode_damping_ratio`` and
-``mode_class`` were stored still read: those fields get their defaults (NaN, empty), and
+Files written before ``bridge_span``, ``mode_frequency_hz``, ``mode_damping_ratio``,
+``mode_class`` and the member forces were stored still read: those fields get their
+defaults (NaN, empty), and
 the checks that need them say they cannot run. Files written before the storage
 attributes read as the default storage (full, float64).
 """
@@ -46,10 +47,11 @@ from vbi_exudyn.results.result import _NOT_TIME_AXIS, Diagnostics, SimulationRes
 __all__ = ["HISTORY_FIELDS", "ResultStorage", "write_result", "read_result", "read_storage"]
 
 _METADATA = ("solver", "bridge_point_names", "scenario_text", "seed", "versions",
-             "wall_time", "diagnostics", "bridge_span", "mode_class")
+             "wall_time", "diagnostics", "bridge_span", "mode_class", "member_force_names",
+             "member_force_units")
 _ARRAY_FIELDS = tuple(f.name for f in fields(SimulationResult) if f.name not in _METADATA)
 #: array fields added after the first format: optional on reading (defaults when absent)
-_OPTIONAL_ARRAYS = ("mode_frequency_hz", "mode_damping_ratio")
+_OPTIONAL_ARRAYS = ("mode_frequency_hz", "mode_damping_ratio", "member_force")
 #: The time-history array fields of a result (axis 0 is time; ``time`` first), in file
 #: order: the arrays that :class:`ResultStorage` decimates and may store as float32.
 HISTORY_FIELDS = tuple(name for name in _ARRAY_FIELDS if name not in _NOT_TIME_AXIS)
@@ -168,6 +170,8 @@ def write_result(path: str | Path, result: SimulationResult,
             h5.attrs["diagnostics"] = json.dumps(result.diagnostics.as_dict())
             h5.attrs["bridge_span"] = result.bridge_span
             h5.attrs["mode_class"] = json.dumps(list(result.mode_class))
+            h5.attrs["member_force_names"] = json.dumps(list(result.member_force_names))
+            h5.attrs["member_force_units"] = json.dumps(list(result.member_force_units))
             h5.attrs["storage_dtype"] = storage.dtype
             h5.attrs["storage_decimate"] = storage.decimate
             h5.attrs["n_steps_computed"] = int(np.asarray(result.time).shape[0])
@@ -251,4 +255,6 @@ def _read(path: Path) -> SimulationResult:
             diagnostics=Diagnostics.from_dict(json.loads(h5.attrs.get("diagnostics", "{}"))),
             bridge_span=float(h5.attrs.get("bridge_span", float("nan"))),
             mode_class=tuple(json.loads(h5.attrs.get("mode_class", "[]"))),
+            member_force_names=tuple(json.loads(h5.attrs.get("member_force_names", "[]"))),
+            member_force_units=tuple(json.loads(h5.attrs.get("member_force_units", "[]"))),
             **arrays)

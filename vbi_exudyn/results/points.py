@@ -1,10 +1,14 @@
-"""Names of a result's standard bridge output points."""
+"""Names of a result's standard bridge output points, and the peaks of every output."""
 from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
 
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.results.result import SimulationResult
 
-__all__ = ["MIDSPAN_POINTS", "midspan_point"]
+__all__ = ["MIDSPAN_POINTS", "midspan_point", "output_peaks", "point_unit"]
 
 #: The midspan output points of the problem builders, by preference: the arch's deck
 #: centre (:func:`~vbi_exudyn.problem.arch_problem`), the beam's midspan
@@ -28,3 +32,42 @@ def midspan_point(result: SimulationResult, dof: str = "uz") -> str:
     raise InputError(f"result: no midspan {dof} output point (one of "
                      f"{[f'{s}_{dof}' for s in MIDSPAN_POINTS]}); it has "
                      f"{list(result.bridge_point_names)}")
+
+
+def point_unit(name: str, acceleration: bool = False) -> str:
+    """The unit of an output point's history from its DOF suffix (``..._uz``: m, or
+    m/s2; ``..._ry``: rad, or rad/s2)."""
+    rotation = name.rsplit("_", 1)[-1].startswith("r")
+    base = "rad" if rotation else "m"
+    return f"{base}/s2" if acceleration else base
+
+
+def _peak(values: np.ndarray, time: np.ndarray, unit: str) -> dict[str, Any]:
+    if values.size == 0:
+        return {"unit": unit, "max": None, "min": None, "abs_max": None, "time_abs_max": None}
+    k = int(np.argmax(np.abs(values)))
+    return {"unit": unit, "max": float(values.max()), "min": float(values.min()),
+            "abs_max": float(abs(values[k])), "time_abs_max": float(time[k])}
+
+
+def output_peaks(result: SimulationResult) -> dict[str, dict[str, dict[str, Any]]]:
+    """Peaks of every output over the whole run: for each bridge point its displacement
+    and acceleration, for each member output its force, as ``{"unit", "max", "min",
+    "abs_max", "time_abs_max"}`` (the time [s] of the largest absolute value).
+
+    Returns
+    -------
+    dict
+        ``{"points": {name: {"displacement": ..., "acceleration": ...}},
+        "members": {name: ...}}``.
+    """
+    t = result.time
+    points = {name: {"displacement": _peak(result.bridge_displacement[:, k], t,
+                                           point_unit(name)),
+                     "acceleration": _peak(result.bridge_acceleration[:, k], t,
+                                           point_unit(name, acceleration=True))}
+              for k, name in enumerate(result.bridge_point_names)}
+    members = {name: _peak(result.member_force[:, k], t, unit)
+               for k, (name, unit) in enumerate(zip(result.member_force_names,
+                                                    result.member_force_units))}
+    return {"points": points, "members": members}

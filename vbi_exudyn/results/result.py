@@ -151,6 +151,17 @@ class SimulationResult:
     mode_class : tuple of str
         Class of each mode (:data:`bridge_fem.modal.MODE_CLASSES`: 'vertical', ...;
         empty when unknown).
+    member_force_names : tuple of str
+        Names of the member outputs (section forces chosen in the scenario,
+        :class:`~vbi_exudyn.problem.MemberOutput`), e.g. ``'girder_mid_My'``.
+    member_force_units : tuple of str
+        Unit of each: ``'N'`` (N, Vy, Vz) or ``'N m'`` (T, My, Mz).
+    member_force : (n_t, n_members) array
+        Section force histories [N, N m] due to the train (and wind) from the unloaded
+        bridge (dead load not included), local element axes, positive-face convention
+        (:mod:`bridge_fem.member_forces`); modal solvers add the static correction of the
+        truncated modes unless the problem switched it off. Empty (n_t, 0) when none
+        were asked for.
     scenario_text : str
         The scenario (TOML) text the run came from ('' if built in code).
     seed : int or None
@@ -185,6 +196,9 @@ class SimulationResult:
     mode_frequency_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_damping_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_class: tuple[str, ...] = ()
+    member_force_names: tuple[str, ...] = ()
+    member_force_units: tuple[str, ...] = ()
+    member_force: np.ndarray = None  # type: ignore[assignment]  # (n_t, 0) when None
     scenario_text: str = ""
     seed: int | None = None
     versions: dict[str, str] = field(default_factory=package_versions)
@@ -193,6 +207,18 @@ class SimulationResult:
 
     def __post_init__(self) -> None:
         n_t = np.asarray(self.time).shape[0]
+        member = (np.zeros((n_t, 0)) if self.member_force is None
+                  else np.asarray(self.member_force, dtype=float))
+        object.__setattr__(self, "member_force", member.reshape(n_t, -1) if member.size == 0
+                           else member)
+        object.__setattr__(self, "member_force_names", tuple(self.member_force_names))
+        object.__setattr__(self, "member_force_units", tuple(self.member_force_units))
+        n_members = len(self.member_force_names)
+        if (member.ndim != 2 or member.shape[1] != n_members
+                or len(self.member_force_units) != n_members):
+            raise InputError(f"SimulationResult.member_force: need shape (n_t, "
+                             f"{n_members}) and one unit per name, got {member.shape} "
+                             f"and {len(self.member_force_units)} units")
         for name in ("mode_frequency_hz", "mode_damping_ratio"):
             object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=float))
         for f in fields(self):
@@ -225,3 +251,12 @@ class SimulationResult:
             raise InputError(f"bridge point {name!r} not in the result; have "
                              f"{list(self.bridge_point_names)}") from None
         return self.bridge_displacement[:, k], self.bridge_acceleration[:, k]
+
+    def member(self, name: str) -> np.ndarray:
+        """The history of the named member output [N or N m] (:attr:`member_force`)."""
+        try:
+            k = self.member_force_names.index(name)
+        except ValueError:
+            raise InputError(f"member output {name!r} not in the result; have "
+                             f"{list(self.member_force_names)}") from None
+        return self.member_force[:, k]

@@ -65,6 +65,7 @@ from vbi_exudyn.problem import (
     modal_file_problem,
     result_bytes,
 )
+from vbi_exudyn.studies.output_spec import locate_outputs, problem_outputs
 from vbi_exudyn.studies.schema import Scenario
 from vbi_exudyn.studies.wind import add_wind
 from vbi_exudyn.track.irregularity import (
@@ -368,6 +369,8 @@ def build_problem(scenario: Scenario) -> VBIProblem:
     selection = (dict(n_modes=scenario.n_modes) if scenario.n_modes is not None
                  else dict(n_modes=None, f_max_hz=scenario.modes_cutoff_hz))
     damping = bridge_damping(scenario, bridge.model, classes["deck_nodes"])
+    located = locate_outputs(scenario.outputs, bridge.model, classes["deck_nodes"],
+                             line=scenario.bridge_type != "arch", where=where)
     key = "n_modes" if scenario.n_modes is not None else "modes_cutoff_hz"
     try:  # the basis first (undamped), then the damping model on it
         modal = cached_modal_analysis(bridge.model, damping=ModalDamping(0.0), **classes,
@@ -405,6 +408,11 @@ def build_problem(scenario: Scenario) -> VBIProblem:
         problem = replace(problem, irregularity=irregularity)
     except InputError as exc:
         raise InputError(f"{where}: [run] {exc}") from None
+    if not scenario.outputs.empty or not scenario.outputs.static_correction:
+        try:
+            problem = replace(problem, **problem_outputs(located, problem))
+        except InputError as exc:  # e.g. a name taken by the bridge's own points
+            raise InputError(f"{where}: [output] {exc}") from None
     if scenario.wind is not None and scenario.wind.blows:
         deck_nodes = (bridge.deck_line(0.0) if scenario.bridge_type == "arch"
                       else bridge.deck_nodes)

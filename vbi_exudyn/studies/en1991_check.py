@@ -55,18 +55,26 @@ What the check builds (the choices where the code leaves them)
 * Solver ``condensed`` (the modal bridge), ``[train] kind = "hslm"`` (moving forces),
   no irregularity, default run-in, no tail.
 
+Output points of every case (``[[output.point]]`` of the base scenario,
+:func:`deck_points`): every deck node that is not a support (``deck_<j>``, u_z), the
+midspan node of every span (``span<k>_mid``, u_z) and the two deck ends (``end_start``,
+``end_end``, r_y).
+
 Quantities per train, speed and mass variant
 --------------------------------------------
-* ``deck_acceleration``: ``midspan_az_max`` of the sweep: peak |a_z| at the midspan
-  node of the FIRST span (the output point of a beam bridge) over the whole run. On a
-  continuous beam the other spans are not checked.
-* ``y_dyn``: ``midspan_uz_max``: peak |u_z| at the same point [m].
+* ``deck_acceleration``: the peak |a_z| over the whole run and over EVERY deck point
+  (EN 1990 A2.4.4.2.1: the deck acceleration anywhere; a mode's antinode lies at one of
+  the nodes to the mesh's resolution), with the point's ``deck_acceleration_x`` [m].
+* ``y_dyn``: peak |u_z| at the midspan of each span [m]; the check uses the span with
+  the largest y_dyn / y_stat (``span``, 1-based).
 * ``y_stat``: the largest static deflection of the same point as the train crawls over
   the bridge: the influence line of the point (Maxwell: the deflection line of a unit
   load AT the point, :func:`bridge_fem.statics.solve_static` of the FE beam), between
   nodes the cubic Hermite interpolation of the nodal deflections and rotations (exact
   for the Euler–Bernoulli elements under nodal loads), superposed over the axles
   (:func:`static_deflection`), with the first axle stepped by at most 0.05 m.
+* ``deck_end_rotation``: the peak |r_y| of the two deck ends [rad], an envelope (the
+  code's end-rotation limits are not applied: informative row).
 * ``dynamic_ratio`` = y_dyn / y_stat. In EN 1991-2 6.4.6.5 φ'_dyn = max|y_dyn/y_stat| − 1,
   so ``dynamic_ratio`` is 1 + φ'_dyn (``phi_dyn`` in check.csv). It is compared with the
   static dynamic factor Φ of EN 1991-2 6.4.5.2 (:func:`phi2`, :func:`phi3`) with the
@@ -75,13 +83,12 @@ Quantities per train, speed and mass variant
   already covers. This is a screening of the deflection only: the full rule of 6.4.6.5
   compares (1 + φ'_dyn + φ''/2) x HSLM with Φ x LM71 "α" load effects, which needs LM71
   and is not done here.
-* Deck end rotation: not computed (the sweep records only the midspan peaks).
 
 Check table (``check.json`` ``"table"``; printed by the CLI)
 ------------------------------------------------------------
 ``deck_acceleration`` (limit 3.5 or 5 m/s2), ``dynamic_ratio`` (limit Φ2 or Φ3 as
-``maintenance``; the other Φ is an informative row), ``deck_end_rotation`` (not
-computed), ``f1_limits`` (informative: f1 inside the EN 1991-2 Figure 6.10 band,
+``maintenance``; the other Φ is an informative row), ``deck_end_rotation``
+(informative), ``f1_limits`` (informative: f1 inside the EN 1991-2 Figure 6.10 band,
 n0 upper 94.76 L^-0.748, lower 80/L for 4 <= L <= 20 m and 23.58 L^-0.592 for
 20 < L <= 100 m; outside that band or for other span lengths the code asks for a
 dynamic analysis anyway), ``cases`` (every case ok). The check passes when every row
@@ -404,19 +411,50 @@ class InfluenceLine:
         return out
 
 
-def output_node(bridge: BeamBridge) -> int:
-    """The midspan node of the first span (the output point of a beam bridge)."""
+def span_midspan_nodes(bridge: BeamBridge) -> tuple[int, ...]:
+    """The deck node nearest the middle of each span."""
     x = bridge.model.nodes[bridge.deck_nodes, 0]
-    mid = 0.5 * (bridge.support_x[0] + bridge.support_x[1])
-    return int(bridge.deck_nodes[np.argmin(np.abs(x - mid))])
+    mids = [0.5 * (a + b) for a, b in zip(bridge.support_x[:-1], bridge.support_x[1:])]
+    return tuple(int(bridge.deck_nodes[np.argmin(np.abs(x - m))]) for m in mids)
 
 
-def influence_line(bridge: BeamBridge) -> InfluenceLine:
-    """The influence line of the first span's midspan deflection (Maxwell–Betti: the
-    deflection line of a unit load at that node)."""
+def deck_points(bridge: BeamBridge) -> tuple[str, dict[str, float]]:
+    """The ``[[output.point]]`` entries of the check (module docstring) and the x [m] of
+    each point's history (``"deck_3_uz"`` -> x)."""
     model = bridge.model
+    nodes = np.asarray(bridge.deck_nodes)
+    x = model.nodes[nodes, 0]
+    order = np.argsort(x)
+    mids = set(span_midspan_nodes(bridge))
+    supports = np.asarray(bridge.support_x, dtype=float)
+    tol = 1e-9 * max(1.0, float(np.ptp(x)))
+    lines: list[str] = []
+    where: dict[str, float] = {}
+    for k, node in enumerate(span_midspan_nodes(bridge)):
+        lines += ["[[output.point]]", f'name = "span{k + 1}_mid"',
+                  f"x = {toml_value(float(model.nodes[node, 0]))}", 'dofs = ["uz"]', ""]
+        where[f"span{k + 1}_mid_uz"] = float(model.nodes[node, 0])
+    j = 0
+    for node, xn in zip(nodes[order], x[order]):
+        if int(node) in mids or np.any(np.abs(supports - xn) <= tol):
+            continue
+        j += 1
+        lines += ["[[output.point]]", f'name = "deck_{j}"', f"x = {toml_value(float(xn))}",
+                  'dofs = ["uz"]', ""]
+        where[f"deck_{j}_uz"] = float(xn)
+    for name, xn in (("end_start", x.min()), ("end_end", x.max())):
+        lines += ["[[output.point]]", f'name = "{name}"', f"x = {toml_value(float(xn))}",
+                  'dofs = ["ry"]', ""]
+    return "\n".join(lines), where
+
+
+def influence_line(bridge: BeamBridge, node: int | None = None) -> InfluenceLine:
+    """The influence line of the deflection of ``node`` (default: the first span's
+    midspan; Maxwell–Betti: the deflection line of a unit load at that node)."""
+    model = bridge.model
+    node = span_midspan_nodes(bridge)[0] if node is None else node
     load = np.zeros(model.n_dof)
-    load[int(model.dof(output_node(bridge), "uz"))] = -1.0    # 1 N downwards
+    load[int(model.dof(node, "uz"))] = -1.0    # 1 N downwards
     u = solve_static(model, load)
     nodes = np.asarray(bridge.deck_nodes)
     x = model.nodes[nodes, 0]
@@ -447,7 +485,9 @@ class _Variant:
     spans: tuple[float, ...]
     f_vertical: tuple[float, ...]
     required_hz: float
-    line: InfluenceLine = field(repr=False)
+    lines: tuple[InfluenceLine, ...] = field(repr=False)   # per span midspan
+    points: str = field(repr=False, default="")            # [[output.point]] entries
+    point_x: dict[str, float] = field(repr=False, default_factory=dict)
 
 
 def _variant(spec: CheckSpec, factor: float) -> _Variant:
@@ -463,7 +503,7 @@ def _variant(spec: CheckSpec, factor: float) -> _Variant:
             f = modal.omega[[c == "vertical" for c in modal.mode_class]] / (2 * np.pi)
             if f.size >= 3:
                 break
-        line = influence_line(bridge)
+        lines = tuple(influence_line(bridge, node) for node in span_midspan_nodes(bridge))
     except FEModelError as exc:
         raise InputError(f"{where}: {' '.join(str(exc).split())}") from None
     f = np.sort(f)
@@ -472,19 +512,20 @@ def _variant(spec: CheckSpec, factor: float) -> _Variant:
                          "elements_per_span")
     spans = tuple(float(b - a) for a, b in zip(bridge.support_x[:-1], bridge.support_x[1:]))
     required = float(max(30.0, 1.5 * f[0], f[2]))
-    return _Variant(factor, name, text, spans, tuple(float(v) for v in f[:3]), required, line)
+    return _Variant(factor, name, text, spans, tuple(float(v) for v in f[:3]), required,
+                    lines, *deck_points(bridge))
 
 
 # ------------------------------------------------------------------- the scenario
 def _base_scenario(spec: CheckSpec, file: str, span: float, cutoff: float, dt: float,
-                   train: int, speed: float) -> str:
+                   train: int, speed: float, points: str) -> str:
     return "\n".join([
         f"# vbi check {spec.path.name}: base scenario of the EN 1991-2 6.4.6 check",
         "[bridge]", 'type = "beam"', f"file = {toml_value(file)}", 'damping = "modal"',
         f"material = {toml_value(spec.material)}", f"span = {toml_value(span)}",
         f"modes_cutoff_hz = {toml_value(cutoff)}", "", "[train]", 'kind = "hslm"',
         f"hslm = {train}", "", "[run]", f"speed_kmh = {toml_value(float(speed))}",
-        f"dt = {toml_value(dt)}", 'solver = "condensed"', ""])
+        f"dt = {toml_value(dt)}", 'solver = "condensed"', "", points])
 
 
 def _sweep_text(spec: CheckSpec, variants: Sequence[_Variant]) -> str:
@@ -550,8 +591,9 @@ class CheckResult:
 COLUMNS = (("train", ""), ("coach_length_D", "m"), ("bogie_axle_spacing_d", "m"),
            ("axle_load_P", "kN"), ("speed_kmh", "km/h"), ("mass_factor", "-"),
            ("bridge_file", ""), ("f1", "Hz"), ("damping_ratio", "-"), ("status", ""),
-           ("deck_acceleration", "m/s2"), ("acceleration_limit", "m/s2"),
-           ("y_dyn", "m"), ("y_stat", "m"), ("dynamic_ratio", "-"), ("phi_dyn", "-"),
+           ("deck_acceleration", "m/s2"), ("deck_acceleration_x", "m"),
+           ("acceleration_limit", "m/s2"), ("span", ""), ("y_dyn", "m"), ("y_stat", "m"),
+           ("dynamic_ratio", "-"), ("phi_dyn", "-"),
            ("Phi2", "-"), ("Phi3", "-"), ("deck_end_rotation", "rad"), ("reason", ""))
 
 
@@ -602,12 +644,15 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
     dt = spec.dt if spec.dt is not None else default_dt(cutoff, spec.trains,
                                                         spec.max_speed_kmh)
     # every input validated in memory before anything is written
+    if len({v.points for v in variants}) != 1:  # the mass variants share the mesh
+        raise InputError(f"{where}: the mass variants have different deck meshes")
+    points = variants[0].points
     base = _base_scenario(spec, variants[0].file, span, cutoff, dt, spec.trains[0],
-                          spec.speeds_kmh[0])
+                          spec.speeds_kmh[0], points)
     inputs = out_dir / "inputs"
     for speed in (spec.speeds_kmh[0], spec.speeds_kmh[-1]):
         text = _base_scenario(spec, str(spec.bridge_path), span, cutoff, dt,
-                              spec.trains[0], speed)
+                              spec.trains[0], speed, points)
         try:
             parse_scenario(text, inputs / "base.toml")
         except InputError as exc:
@@ -627,8 +672,8 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
     result = run_sweep(sweep, out_dir / "sweep", workers=workers, scheduler=scheduler,
                        progress=progress, log=log)
     by_file = {v.file: v for v in variants}
-    y_stat = {(v.file, k): static_deflection(v.line, hslm_a(k)) for v in variants
-              for k in spec.trains}
+    y_stat = {(v.file, k): tuple(static_deflection(line, hslm_a(k)) for line in v.lines)
+              for v in variants for k in spec.trains}
     L_phi = determinant_length(spans)
     p2, p3 = phi2(L_phi), phi3(L_phi)
     rows = []
@@ -636,21 +681,30 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
         file, k, speed = (record.case.value(key) for key in (FILE_KEY, TRAIN_KEY, SPEED_KEY))
         v = by_file[file]
         n, D, d, P = HSLM_A_TABLE[k]
-        ok = record.status == "ok"
-        acc = record.peak("midspan_az_max") if ok else float("nan")
-        y_dyn = record.peak("midspan_uz_max") if ok else float("nan")
+        peaks = (_case_peaks(record.output_peaks, len(spans), v.point_x)
+                 if record.status == "ok" and record.output_peaks is not None else None)
+        nan = float("nan")
         ys = y_stat[(file, k)]
+        if peaks is not None:
+            ratios = [y / s for y, s in zip(peaks["y_dyn"], ys)]
+            span_k = int(np.argmax(ratios))
+            y_dyn, ratio = peaks["y_dyn"][span_k], ratios[span_k]
+        else:
+            span_k, y_dyn, ratio = 0, nan, nan
         rows.append({"train": f"HSLM-A{k}", "coach_length_D": D, "bogie_axle_spacing_d": d,
                      "axle_load_P": P, "speed_kmh": float(speed), "mass_factor": v.factor,
                      "bridge_file": file, "f1": v.f_vertical[0], "damping_ratio": zeta,
-                     "status": record.status, "deck_acceleration": acc,
-                     "acceleration_limit": spec.acceleration_limit, "y_dyn": y_dyn,
-                     "y_stat": ys, "dynamic_ratio": y_dyn / ys, "phi_dyn": y_dyn / ys - 1.0,
-                     "Phi2": p2, "Phi3": p3, "deck_end_rotation": None,
+                     "status": record.status,
+                     "deck_acceleration": peaks["acceleration"] if peaks else nan,
+                     "deck_acceleration_x": peaks["acceleration_x"] if peaks else nan,
+                     "acceleration_limit": spec.acceleration_limit, "span": span_k + 1,
+                     "y_dyn": y_dyn, "y_stat": ys[span_k], "dynamic_ratio": ratio,
+                     "phi_dyn": ratio - 1.0, "Phi2": p2, "Phi3": p3,
+                     "deck_end_rotation": peaks["end_rotation"] if peaks else nan,
                      "reason": record.reason})
     envelopes = _envelopes(rows)
     governing = {q: _governing(rows, q) for q in ("deck_acceleration", "y_dyn",
-                                                  "dynamic_ratio")}
+                                                  "dynamic_ratio", "deck_end_rotation")}
     table = _table(spec, rows, governing, variants, L_phi, p2, p3)
     resonance = {_factor_text(v.factor): _resonances(spec, v.f_vertical[0]) for v in variants}
     files: tuple[Path, ...] = (
@@ -661,7 +715,9 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
                           "material": spec.material, "damping_ratio": zeta,
                           "damping_span_m": span, "modes_cutoff_hz": cutoff, "dt_s": dt,
                           "determinant_length_m": L_phi, "Phi2": p2, "Phi3": p3,
-                          "output_point": "midspan of the first span",
+                          "output_points": "every deck node (acceleration), each "
+                                           "span's midspan (deflection), the deck ends "
+                                           "(rotation)",
                           "variants": [{"mass_factor": v.factor, "file": v.file,
                                         "mass_scaling": spec.mass_scaling,
                                         "vertical_frequencies_hz": list(v.f_vertical),
@@ -672,11 +728,27 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
                "passed": all(r["passed"] is True for r in table if r["check"]), "table": table,
                "governing": governing, "envelopes": envelopes,
                "resonance_speeds_kmh": resonance,
-               "static_deflection_m": {f"{f}:HSLM-A{k}": y for (f, k), y in y_stat.items()},
+               "static_deflection_m": {f"{f}:HSLM-A{k}": list(y) for (f, k), y in
+                                       y_stat.items()},
                "units": dict(COLUMNS), "sweep": str(out_dir / "sweep")}
     write_text_atomically(out_dir / "check.json", json_text(summary))
     files = files + (out_dir / "check.json",)
     return CheckResult(spec, rows, table, governing, envelopes, result, files)
+
+
+def _case_peaks(output_peaks: dict[str, Any], n_spans: int,
+                point_x: dict[str, float]) -> dict[str, Any]:
+    """The check's peaks of one case from its output peaks (module docstring)."""
+    points = output_peaks["points"]
+    deck = {name: p for name, p in points.items()
+            if name.startswith(("deck_", "span")) and name.endswith("_uz")}
+    name = max(deck, key=lambda n: deck[n]["acceleration"]["abs_max"])
+    return {"acceleration": deck[name]["acceleration"]["abs_max"],
+            "acceleration_x": point_x.get(name, float("nan")),
+            "y_dyn": [points[f"span{k + 1}_mid_uz"]["displacement"]["abs_max"]
+                      for k in range(n_spans)],
+            "end_rotation": max(points[f"{end}_ry"]["displacement"]["abs_max"]
+                                for end in ("end_start", "end_end"))}
 
 
 def _governing(rows: list[dict[str, Any]], quantity: str) -> dict[str, Any] | None:
@@ -721,6 +793,8 @@ def _table(spec: CheckSpec, rows: list[dict[str, Any]], governing: dict[str, Any
 
     acc = governing["deck_acceleration"]["value"] if governing["deck_acceleration"] else None
     ratio = governing["dynamic_ratio"]["value"] if governing["dynamic_ratio"] else None
+    rotation = (governing["deck_end_rotation"]["value"] if governing["deck_end_rotation"]
+                else None)
     chosen, other = (("Phi2", p2), ("Phi3", p3)) if spec.maintenance == "careful" \
         else (("Phi3", p3), ("Phi2", p2))
     table = [
@@ -731,9 +805,8 @@ def _table(spec: CheckSpec, rows: list[dict[str, Any]], governing: dict[str, Any
             f"{L_phi:g} m); {where('dynamic_ratio')}"),
         row(f"dynamic_ratio_vs_{other[0]}", ratio, other[1], "-", False,
             f"informative ({'standard' if other[0] == 'Phi3' else 'careful'} maintenance)"),
-        {"name": "deck_end_rotation", "value": None, "limit": None, "unit": "rad",
-         "passed": None, "check": False, "note": "not computed (the sweep records only "
-         "the midspan peaks)"},
+        row("deck_end_rotation", rotation, None, "rad", False,
+            f"informative envelope of both deck ends; {where('deck_end_rotation')}"),
     ]
     for v in variants:
         limits = figure_6_10_limits(max(v.spans))
@@ -764,9 +837,7 @@ def _write_csv(path: Path, rows: list[dict[str, Any]]) -> Path:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow([f"{name} [{unit}]" if unit else name for name, unit in COLUMNS])
     for r in rows:
-        values = [_csv_value(r[name]) for name, _ in COLUMNS]
-        values[COLUMNS.index(("deck_end_rotation", "rad"))] = "not computed"
-        writer.writerow(values)
+        writer.writerow([_csv_value(r[name]) for name, _ in COLUMNS])
     write_text_atomically(path, buffer.getvalue())
     return path
 
@@ -783,7 +854,8 @@ def _write_figure(spec: CheckSpec, rows: list[dict[str, Any]], variants: Sequenc
                 label=label, group=f"HSLM-A{k}", variant=variants.index(v),
                 speeds_kmh=np.array([r["speed_kmh"] for r in mine]),
                 acceleration=np.array([r["deck_acceleration"] for r in mine]),
-                ratio=np.array([r["dynamic_ratio"] for r in mine])))
+                ratio=np.array([r["dynamic_ratio"] for r in mine]),
+                rotation=np.array([r["deck_end_rotation"] for r in mine])))
     f1 = variants[0].f_vertical[0]
     resonances = {name: speeds for name, speeds in _resonances(spec, f1).items()}
     return envelope_figure(series, spec.acceleration_limit, {"Φ2": p2, "Φ3": p3},

@@ -5,7 +5,9 @@
 ``vbi run`` prints. summary.json holds the check table as ``"checks"`` (one dict per
 row, :meth:`vbi_exudyn.results.checks.table.CheckRow.as_dict`), the rigid-contact
 events as ``"contact_events"`` (:func:`vbi_exudyn.results.safety.safety_summary`), and
-``"valid"`` / ``"invalid_reasons"`` (:func:`invalid_reasons`).
+``"valid"`` / ``"invalid_reasons"`` (:func:`invalid_reasons`), and the peaks of every
+bridge point and member output as ``"outputs"``
+(:func:`vbi_exudyn.results.points.output_peaks`).
 
 Validity: a result is INVALID when an assumption of the run broke — the rigid contact
 (anywhere in the run, with the default friction coefficient: a wheel unloads, P <= 0, or
@@ -29,6 +31,7 @@ from vbi_exudyn._util.files import write_text_atomically
 from vbi_exudyn.io.jsonout import json_text
 from vbi_exudyn.results.checks import DEFAULT_LIMITS, CheckRow, format_table
 from vbi_exudyn.results.file import write_result
+from vbi_exudyn.results.points import output_peaks
 from vbi_exudyn.results.result import SimulationResult
 from vbi_exudyn.results.safety import contact_events, safety_summary
 from vbi_exudyn.studies.schema import Scenario
@@ -78,6 +81,7 @@ def run_summary(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
             "wall_time": result.wall_time, "versions": result.versions,
             "valid": not reasons, "invalid_reasons": list(reasons),
             **safety_summary(result),
+            "outputs": output_peaks(result),
             "diagnostics": result.diagnostics.as_dict()}
 
 

@@ -132,6 +132,11 @@ Format (all tables optional unless marked; defaults in brackets)::
     deck_slopes = [0.0, 0.0, 3.70]           # their slopes [1/rad] (paper)
     vehicle_coefficients = [0.30, 0.25, 0.30]  # side, lift, rolling moment (paper)
 
+    [output]                    # optional: deck points by (x, y) and section forces of
+    [[output.point]]            #   chosen elements, histories in the result, peaks in
+    [[output.member]]           #   summary.json; format and choices in
+                                #   vbi_exudyn.studies.output_spec
+
 A ``[solver.<name>]`` table exists for every registered solver
 (:data:`vbi_exudyn.solvers.METHODS`); its keys are the fields of that solver's options
 dataclass, validated by its ``from_mapping``. Only the options of the solver that runs
@@ -188,6 +193,7 @@ from vbi_exudyn.errors import InputError
 from vbi_exudyn.io.datafile import parse_toml
 from vbi_exudyn.loads.wind import MAX_MEAN_WIND_SPEED
 from vbi_exudyn.solvers import METHODS, SolverOptions, solver_class
+from vbi_exudyn.studies.output_spec import OutputSpec, parse_outputs
 from vbi_exudyn.vehicles.train_files import TRAIN_NAMES, load_train_file
 
 __all__ = ["Scenario", "WindSettings", "DampingSettings", "parse_damping", "parse_scenario",
@@ -212,6 +218,8 @@ _TABLES = {
 }
 #: ``[solver]`` is a table of per-solver tables (checked against the registry)
 _SOLVER_TABLE = "solver"
+#: ``[output]`` holds arrays of tables (vbi_exudyn.studies.output_spec)
+_OUTPUT_TABLE = "output"
 BRIDGES = ("arch", "simple", "beam", "modal")
 TRAIN_KINDS = ("paper", "sprung_mass", "hslm", "axle_loads")
 #: ``[run]`` keys that are shorthands of a solver option: key -> solver name
@@ -365,6 +373,9 @@ class Scenario:
         Factors on the vertical profile, alignment and cross-level [-] (``[irregularity]
         vertical_scale``, ``alignment_scale``, ``cross_level_scale``).
     wind : WindSettings or None
+    outputs : OutputSpec
+        The ``[output]`` table: deck points and member forces
+        (:mod:`vbi_exudyn.studies.output_spec`).
     """
 
     path: Path | None
@@ -397,6 +408,7 @@ class Scenario:
     options: tuple[tuple[str, SolverOptions], ...] = ()
     bridge_file: Path | None = None
     train: str | None = None
+    outputs: OutputSpec = OutputSpec()
 
     @property
     def name(self) -> str:
@@ -456,7 +468,8 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
     """Validate scenario TOML text (``path`` only names it in messages and resolves files)."""
     where = str(path) if path is not None else "<scenario>"
     data = parse_toml(text, where)
-    check_keys(data, ["run"], [t for t in _TABLES if t != "run"] + [_SOLVER_TABLE],
+    check_keys(data, ["run"], [t for t in _TABLES if t != "run"] + [_SOLVER_TABLE,
+                                                                      _OUTPUT_TABLE],
                lambda key: f"{where}: [{key}]")
     tables = {}
     for name, (required, optional) in _TABLES.items():
@@ -561,7 +574,9 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
         irregularity_scales=_irregularity_scales(irr, at),
         damping=parse_damping(b, at),
         wind=_wind(tables["wind"], at) if "wind" in data else None,
-        options=options)
+        options=options,
+        outputs=(parse_outputs(data[_OUTPUT_TABLE], where) if _OUTPUT_TABLE in data
+                 else OutputSpec()))
     if scenario.damping.model == "file" and bridge_type != "modal":
         raise InputError(f"{at('bridge', 'damping')}: 'file' takes the damping_ratio of a "
                          f"modal model file: only with type = 'modal' (type is "
@@ -576,6 +591,12 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
             raise InputError(f"{where}: [wind]: the wind loads act on the FE deck nodes, "
                              "and an imported modal model (type = 'modal') has none; "
                              "remove the table")
+        if not scenario.outputs.empty:
+            kind = "point" if scenario.outputs.points else "member"
+            raise InputError(f"{where}: [[output.{kind}]]: deck points and member forces "
+                             "need the FE mesh, and an imported modal model (type = "
+                             "'modal') has none (its file's points are its outputs); "
+                             "remove them")
     if (scenario.damping.model == "modal"
             and getattr(scenario.solver_options(), "bridge_model", None) == "fe"):
         # the full-FE bridge of the condensed solver needs C = alpha M + beta K

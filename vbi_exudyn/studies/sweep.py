@@ -64,6 +64,7 @@ from vbi_exudyn._util.malloc import restore_heap
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.io.jsonout import json_text
 from vbi_exudyn.results.file import ResultStorage, write_result
+from vbi_exudyn.results.points import output_peaks
 from vbi_exudyn.results.result import SimulationResult, package_versions
 from vbi_exudyn.studies.build import build_problem, check_problem_size
 from vbi_exudyn.studies.cluster import ClusterOptions, WorkerLost, connect, run_cases
@@ -129,6 +130,7 @@ def compute_case(case: SweepCase, base_path: str, keep_result: bool = False) -> 
               "reason": "", "scenario_text": case.scenario_text, "seeds": {},
               "solver": None, "versions": package_versions(), "n_steps": None,
               "wall_time": None, "case_time": None, "peaks": None, "units": PEAK_UNITS,
+              "output_peaks": None,
               "result_file": None, "worker": f"{socket.gethostname()}:{os.getpid()}"}
     restore_heap()  # a Dask worker's allocator (vbi_exudyn._util.malloc)
     record["started_at"] = time.time()
@@ -171,6 +173,7 @@ def _solve_case(case: SweepCase, base_path: str, record: dict[str, Any]) -> Simu
     record["wall_time"] = result.wall_time
     record["versions"] = result.versions
     record["peaks"] = case_peaks(result)
+    record["output_peaks"] = output_peaks(result)
     reasons = invalid_reasons(result)
     if reasons:
         record["status"] = "failed"

@@ -40,7 +40,8 @@ index of the stored sample (``step * decimate`` is the computed step).
 Cases may differ in length (a speed sweep) or in size (a sweep over ``n_modes`` or the
 train): every array is padded to the largest case, lazily, with NaN (``on_bridge``:
 False); ``n_steps`` marks the valid steps, and ``time`` is NaN in the padding. Bridge
-points are aligned by name (the union of the cases' names, in order of appearance).
+points and member outputs are aligned by name (the union of the cases' names, in order of
+appearance).
 Cases that saved no result file (``"result_file": null``) are left out and listed in
 ``ds.attrs["cases_without_results"]``. Float32 files (:class:`ResultStorage`) give
 float32 variables (their exact stored values; :func:`read_result` returns the same values
@@ -87,7 +88,10 @@ HISTORY_DIMS: dict[str, tuple[str, ...]] = {
     "contact_x": ("vehicle", "axle"),
     "on_bridge": ("vehicle", "axle"),
     "constraint_drift": (),
+    "member_force": ("member",),
 }
+#: dims labelled by name (the result's name attribute): cases are aligned on their union
+_NAMED_DIMS = {"point": "bridge_point_names", "member": "member_force_names"}
 #: The units of the history variables, as documented in
 #: :class:`~vbi_exudyn.results.result.SimulationResult` (absent where it gives none).
 HISTORY_UNITS: dict[str, str] = {
@@ -102,6 +106,7 @@ HISTORY_UNITS: dict[str, str] = {
     "wheelset_lateral_force": "N",
     "contact_x": "m",
     "constraint_drift": "m",
+    "member_force": "N or N m",
 }
 _UNITS_NOTE = {
     "bridge_displacement": "m for a translation point (u*), rad for a rotation (r*)",
@@ -116,6 +121,8 @@ _LABELS: dict[str, tuple[str, ...]] = {
     "side": ("left", "right"),
 }
 _VARIABLES = tuple(name for name in HISTORY_FIELDS if name != "time")
+#: histories added after the first format (absent in older files: no columns)
+_OPTIONAL_HISTORIES = ("member_force",)
 #: target size of one dask chunk (a run of steps of one case) [bytes]
 _CHUNK_BYTES = 16 * 2 ** 20
 
@@ -151,7 +158,8 @@ def _pad(array: da.Array, shape: Sequence[int], fill: Any) -> da.Array:
 
 def _align_points(array: da.Array, names: tuple[str, ...], union: tuple[str, ...],
                   fill: Any) -> da.Array:
-    """The (step, point) ``array`` of a case with points ``names`` on the points ``union``."""
+    """The (step, name) ``array`` of a case with the labels ``names`` (output points,
+    member outputs) on the labels ``union``."""
     if names == union[:len(names)]:
         return array
     columns = [array[:, names.index(p)] if p in names
@@ -206,15 +214,18 @@ class _Case:
         except InputError as exc:
             raise InputError(f"{exc} ({where})") from None
         try:
-            self.points = tuple(json.loads(h5.attrs["bridge_point_names"]))
-            missing = [name for name in HISTORY_FIELDS if name not in h5]
+            self.labels = {dim: tuple(json.loads(h5.attrs.get(attr, "[]")))
+                           for dim, attr in _NAMED_DIMS.items()}
+            missing = [name for name in HISTORY_FIELDS
+                       if name not in h5 and name not in _OPTIONAL_HISTORIES]
             if missing:
                 raise KeyError(f"no dataset {missing[0]!r}")
             self.n_steps = int(h5["time"].shape[0])
             self.n_steps_computed = int(h5.attrs.get("n_steps_computed", self.n_steps))
             stat = os.stat(path)
             token = tokenize(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
-            self.arrays = {name: self._lazy(h5[name], f"{name}-{token}")
+            self.arrays = {name: (self._lazy(h5[name], f"{name}-{token}") if name in h5
+                                  else da.zeros((self.n_steps, 0)))
                            for name in HISTORY_FIELDS}
         except (OSError, KeyError, ValueError, TypeError) as exc:
             detail = " ".join(str(exc).split()) or type(exc).__name__
@@ -261,15 +272,15 @@ def _storage_attr(cases: list[_Case]) -> str:
     return json.dumps({c.record["case_id"]: c.storage.as_dict() for c in cases})
 
 
-def _variables(cases: list[_Case], points: tuple[str, ...]
+def _variables(cases: list[_Case], labels: dict[str, tuple[str, ...]]
                ) -> dict[str, tuple[tuple[str, ...], da.Array]]:
-    """Every history stacked over the cases (padded to the longest, points aligned)."""
+    """Every history stacked over the cases (padded to the longest, named dims aligned)."""
     n_step = max(c.n_steps for c in cases)
-    sizes: dict[str, int] = {"point": len(points)}
+    sizes: dict[str, int] = {dim: len(names) for dim, names in labels.items()}
     for c in cases:
         for name, array in c.arrays.items():
             for dim, size in zip(_dims(name, array.ndim), array.shape[1:]):
-                if dim != "point":
+                if dim not in labels:
                     sizes[dim] = max(sizes.get(dim, 0), int(size))
     stacked: dict[str, tuple[tuple[str, ...], da.Array]] = {}
     for name in HISTORY_FIELDS:
@@ -280,8 +291,8 @@ def _variables(cases: list[_Case], points: tuple[str, ...]
         per_case = []
         for c in cases:
             array = c.arrays[name].astype(dtype)
-            if dims == ("point",):
-                array = _align_points(array, c.points, points, fill)
+            if len(dims) == 1 and dims[0] in labels:
+                array = _align_points(array, c.labels[dims[0]], labels[dims[0]], fill)
             per_case.append(_pad(array, shape, fill))
         stacked[name] = (("case", "step") + dims, da.stack(per_case, axis=0))
     return stacked
@@ -332,12 +343,9 @@ def _closer(files: list[h5py.File]) -> Callable[[], None]:
 
 def _dataset(cases: list[_Case], records: list[dict[str, Any]], sweep_file: Path,
              close: Callable[[], None]) -> xr.Dataset:
-    points: tuple[str, ...] = ()
-    if all(c.points == cases[0].points for c in cases):
-        points = cases[0].points
-    else:
-        points = tuple(dict.fromkeys(p for c in cases for p in c.points))
-    stacked = _variables(cases, points)
+    labels = {dim: tuple(dict.fromkeys(name for c in cases for name in c.labels[dim]))
+              for dim in _NAMED_DIMS}
+    stacked = _variables(cases, labels)
     _, time = stacked.pop("time")
     coords: dict[str, Any] = {
         "case": ("case", np.array([c.record["case_id"] for c in cases], dtype=object)),
@@ -348,12 +356,12 @@ def _dataset(cases: list[_Case], records: list[dict[str, Any]], sweep_file: Path
         "n_steps": ("case", np.array([c.n_steps for c in cases], dtype=np.int64)),
         "n_steps_computed": ("case", np.array([c.n_steps_computed for c in cases],
                                               dtype=np.int64)),
-        "point": ("point", np.array(points, dtype=object)),
+        **{dim: (dim, np.array(names, dtype=object)) for dim, names in labels.items()},
     }
-    for dim, labels in _LABELS.items():
-        if any(dim in dims and array.shape[dims.index(dim)] == len(labels)
+    for dim, fixed in _LABELS.items():
+        if any(dim in dims and array.shape[dims.index(dim)] == len(fixed)
                for dims, array in stacked.values()):
-            coords[dim] = (dim, np.array(labels, dtype=object))
+            coords[dim] = (dim, np.array(fixed, dtype=object))
     keys = list(dict.fromkeys(k for c in cases for k in (c.record.get("parameters") or {})))
     for key in keys:
         if key in coords or key in stacked:

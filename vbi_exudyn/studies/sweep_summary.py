@@ -194,6 +194,10 @@ class CaseRecord:
         Wall time of the whole case (problem build and solve) on its worker [s].
     result_file : str or None
         The kept result file, relative to the sweep folder.
+    output_peaks : dict or None
+        Peaks of every bridge point and member output
+        (:func:`vbi_exudyn.results.points.output_peaks`; None if the case failed before
+        solving or its record predates them).
     """
 
     case: SweepCase
@@ -206,13 +210,14 @@ class CaseRecord:
     computed: bool
     case_time: float | None = None
     result_file: str | None = None
+    output_peaks: dict[str, Any] | None = None
 
     @classmethod
     def from_json(cls, case: SweepCase, data: dict[str, Any], computed: bool) -> CaseRecord:
         """The record of ``case`` from its JSON data."""
         return cls(case, data["status"], data["reason"], data["peaks"], data["seeds"],
                    data["solver"], data["wall_time"], computed, data.get("case_time"),
-                   data.get("result_file"))
+                   data.get("result_file"), data.get("output_peaks"))
 
     def peak(self, name: str) -> float:
         """Peak ``name`` of :data:`PEAK_UNITS` (NaN if the case failed before solving)."""
@@ -404,7 +409,8 @@ def write_summary(sweep: Sweep, records: tuple[CaseRecord, ...],
                    "group": r.case.group, "sample": r.case.sample,
                    "status": r.status, "reason": r.reason, "seeds": r.seeds,
                    "solver": r.solver, "wall_time": r.wall_time, "case_time": r.case_time,
-                   "result_file": r.result_file, "peaks": r.peaks}
+                   "result_file": r.result_file, "peaks": r.peaks,
+                   "output_peaks": r.output_peaks}
                   for r in records],
     }
     files.append(write_text_atomically(out_dir / "sweep.json", json_text(summary)))

@@ -258,6 +258,39 @@ class ContactLayout:
         return self._rows(x_axles, axle_index, np.full(n, VERTICAL), np.ones(n), np.zeros(n),
                           n_derivatives)
 
+    def history_rows(self, X: np.ndarray, n_derivatives: int = 1) -> np.ndarray:
+        """Rail rows of every constraint row (moving axle loads: of every axle, as
+        :meth:`load_rows`) at every time, zero off the bridge, in one vectorised call.
+
+        Parameters
+        ----------
+        X : (n_t, n_vehicles * n_axles) array
+            Axle positions at each time [m] (:meth:`positions`, flattened per time).
+
+        Returns
+        -------
+        (n_derivatives, n_t, n, n_cols) array
+            ``n`` = :attr:`n_rows`, or the number of axles for moving axle loads.
+        """
+        X = np.asarray(X, dtype=float)
+        n_t, n_x = X.shape
+        if self.n_rows == 0:
+            axle = np.arange(n_x)
+            comp, w_left, w_right = np.full(n_x, VERTICAL), np.ones(n_x), np.zeros(n_x)
+        else:
+            axle, comp = self.row_axle, self.row_component
+            w_left, w_right = self.row_left, self.row_right
+        n = axle.size
+        on = self.on_bridge(X)[:, axle]                                   # (n_t, n)
+        t_idx, r_idx = np.nonzero(on)
+        n_cols = self.left_table.coefficients.shape[2] // 2
+        out = np.zeros((n_derivatives, n_t, n, n_cols))
+        if t_idx.size:
+            out[:, t_idx, r_idx] = self._rows(
+                X.ravel(), t_idx * n_x + axle[r_idx], comp[r_idx], w_left[r_idx],
+                w_right[r_idx], n_derivatives)
+        return out
+
     def _rows(self, x_axles: np.ndarray, axle: np.ndarray, comp: np.ndarray,
               w_left: np.ndarray, w_right: np.ndarray, n_derivatives: int) -> np.ndarray:
         n_cols = self.left_table.coefficients.shape[2] // 2

@@ -1,7 +1,7 @@
 """The figure of the EN 1991-2 dynamic check (:mod:`vbi_exudyn.studies.en1991_check`):
-``envelope.png``, the deck acceleration and y_dyn / y_stat against speed per train, with
-the limit lines and the predicted resonance speeds (object-oriented matplotlib,
-:mod:`vbi_exudyn.viz.figures`)."""
+``envelope.png``, the deck acceleration, y_dyn / y_stat and (when given) the deck end
+rotation against speed per train, with the limit lines and the predicted resonance speeds
+(object-oriented matplotlib, :mod:`vbi_exudyn.viz.figures`)."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
@@ -28,6 +28,7 @@ class EnvelopeSeries:
     speeds_kmh: np.ndarray
     acceleration: np.ndarray
     ratio: np.ndarray
+    rotation: np.ndarray | None = None     # deck end rotation [rad] (third panel)
 
 
 def envelope_figure(series: Sequence[EnvelopeSeries], acceleration_limit: float,
@@ -45,8 +46,11 @@ def envelope_figure(series: Sequence[EnvelopeSeries], acceleration_limit: float,
     resonances : mapping
         Group (train) -> predicted resonance speeds [km/h], vertical lines in its colour.
     """
-    fig = new_figure(10.0, 8.0)
-    top, bottom = fig.subplots(2, 1, sharex=True)
+    with_rotation = any(s.rotation is not None for s in series)
+    fig = new_figure(10.0, 11.0 if with_rotation else 8.0)
+    axes = fig.subplots(3 if with_rotation else 2, 1, sharex=True)
+    top, bottom = axes[0], axes[1]
+    third = axes[2] if with_rotation else None
     groups = list(dict.fromkeys(s.group for s in series))
     colours = {g: f"C{i % 10}" for i, g in enumerate(groups)}
     for s in series:
@@ -55,6 +59,9 @@ def envelope_figure(series: Sequence[EnvelopeSeries], acceleration_limit: float,
                  marker=".", ms=3, label=s.label)
         bottom.plot(s.speeds_kmh, s.ratio, style, color=colours[s.group], lw=1.2,
                     marker=".", ms=3, label=s.label)
+        if third is not None and s.rotation is not None:
+            third.plot(s.speeds_kmh, 1e3 * s.rotation, style, color=colours[s.group], lw=1.2,
+                       marker=".", ms=3, label=s.label)
     for variant in sorted({s.variant for s in series}):
         mine = [s for s in series if s.variant == variant]
         if len({s.speeds_kmh.size for s in mine}) != 1:
@@ -74,14 +81,16 @@ def envelope_figure(series: Sequence[EnvelopeSeries], acceleration_limit: float,
     for group, speeds_kmh in resonances.items():
         colour = colours.get(group, "0.5")
         for v in speeds_kmh:
-            for ax in (top, bottom):
+            for ax in axes:
                 ax.axvline(v, color=colour, lw=0.8, ls=":", alpha=0.8)
-    top.set_ylabel("peak deck acceleration [m/s²]")
+    top.set_ylabel("peak deck acceleration [m/s²]\n(whole deck)")
     bottom.set_ylabel("y_dyn / y_stat = 1 + φ'_dyn [-]")
-    bottom.set_xlabel("speed [km/h]   (dotted: 3.6 f1 D / k)")
+    axes[-1].set_xlabel("speed [km/h]   (dotted: 3.6 f1 D / k)")
     top.legend(fontsize=7, ncol=3, loc="upper left")
     bottom.legend(fontsize=7, ncol=3, loc="upper left")
-    for ax in (top, bottom):
+    if third is not None:
+        third.set_ylabel("peak deck end rotation [mrad]")
+    for ax in axes:
         ax.grid(True, alpha=0.3)
     if title:
         top.set_title(title, fontsize=10)

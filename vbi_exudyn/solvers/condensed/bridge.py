@@ -20,7 +20,7 @@ import scipy.sparse.linalg as spla
 from bridge_fem.track import ModalRailTable
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import VBIProblem
-from vbi_exudyn.solvers.common import modal_point_rows, point_dof_index
+from vbi_exudyn.solvers.common import modal_output_rows, output_matrix
 from vbi_exudyn.track.layout import ContactLayout
 
 __all__ = ["Rows", "BridgeOperator", "ModalBridgeOperator", "FEBridgeOperator"]
@@ -212,8 +212,8 @@ class ModalBridgeOperator:
 
     # outputs
     def point_rows(self) -> np.ndarray:
-        """Φ at the output points."""
-        return modal_point_rows(self.problem)
+        """Rows of every output per modal coordinate (points, then member outputs)."""
+        return modal_output_rows(self.problem)
 
     def outputs(self, u: np.ndarray, v: np.ndarray, a: np.ndarray,
                 point_rows: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -364,17 +364,12 @@ class FEBridgeOperator:
                              f"({self.phi_f.shape[1]},), got {out.shape}")
         return self.Mphi @ out
 
-    def point_rows(self) -> np.ndarray:
-        """Free-DOF index of every output point (-1: a fixed DOF, always 0)."""
-        return self.full_to_free[point_dof_index(self.problem)]
+    def point_rows(self) -> sp.csr_matrix:
+        """Every output on the free DOFs (points, then member outputs; the fixed DOFs
+        are always 0)."""
+        return output_matrix(self.problem)[:, self.free].tocsr()
 
     def outputs(self, u: np.ndarray, v: np.ndarray, a: np.ndarray,
-                point_idx: np.ndarray) -> tuple[np.ndarray, ...]:
-        ok = point_idx >= 0
-
-        def at(vec: np.ndarray) -> np.ndarray:
-            out = np.zeros(point_idx.size)
-            out[ok] = vec[point_idx[ok]]
-            return out
+                point_rows: sp.csr_matrix) -> tuple[np.ndarray, ...]:
         q = self.phiTM @ np.column_stack([u, v, a])
-        return q[:, 0], q[:, 1], q[:, 2], at(u), at(a)
+        return q[:, 0], q[:, 1], q[:, 2], point_rows @ u, point_rows @ a

@@ -253,6 +253,7 @@ from vbi_exudyn.solvers.common import (
     PhaseTimer,
     assemble_result,
     divergence,
+    n_outputs,
     progress_bar,
     static_start,
     vehicle_blocks,
@@ -659,9 +660,9 @@ class CondensedSolver(Solver):
         n_steps = self.n_steps if n_steps is None else int(min(n_steps, self.n_steps))
         n_t = n_steps + 1
         nv, nd = veh.n_vehicles, veh.n_dof
-        n_m, n_p = p.bridge.n_modes, len(p.bridge_points)
+        n_m, n_p, n_o = p.bridge.n_modes, len(p.bridge_points), n_outputs(p)
         q, qd, qdd = (np.zeros((n_t, n_m)) for _ in range(3))
-        bd, ba = np.zeros((n_t, n_p)), np.zeros((n_t, n_p))
+        bd, ba = np.zeros((n_t, n_o)), np.zeros((n_t, n_o))   # points, then members
         uv, av = np.zeros((n_t, nv, nd)), np.zeros((n_t, nv, nd))
         lam = np.zeros((n_t, self.n_c))
         drift = np.zeros(n_t)
@@ -675,7 +676,7 @@ class CondensedSolver(Solver):
             drift[k] = st.drift
 
         def diverged(k: int) -> str | None:
-            return divergence(k, float(self.times[k]), lam[k], uv[k], bd[k], q[k])
+            return divergence(k, float(self.times[k]), lam[k], uv[k], bd[k, :n_p], q[k])
 
         self.events = []
         self._max_correction = (0.0, 0.0)
@@ -726,7 +727,8 @@ class CondensedSolver(Solver):
             result = assemble_result(
                 p, self.layout, veh, solver=self.solver_name, n_t=n_t, q=q, q_t=qd,
                 q_tt=qdd, point_displacement=bd, point_acceleration=ba, u=uv, u_tt=av,
-                multipliers=lam, drift=drift, diagnostics=diagnostics)
+                multipliers=lam, drift=drift, diagnostics=diagnostics,
+                modal_basis=self.bridge_model == "modal")
         return result
 
     # ------------------------------------------------------ dense Eq. (6), tests

@@ -146,6 +146,7 @@ from vbi_exudyn.solvers.common import (
     PhaseTimer,
     assemble_result,
     divergence,
+    modal_output_rows,
     modal_point_rows,
     progress_bar,
 )
@@ -385,12 +386,12 @@ class ExudynSolver(Solver):
             n_steps=n_t - 1, newton_iterations=int(iterations.newtonStepsCount),
             factorisations=int(iterations.newtonJacobiCount),
             wall_time=dict(self._timer.times), invalid_reasons=invalid_reasons)
-        point_rows = modal_point_rows(problem)
+        output_rows = modal_output_rows(problem)      # points, then member outputs
         q, q_tt = rec.q[:n_t], rec.q_tt[:n_t]
         return assemble_result(
             problem, layout, model.blocks,
             solver="exudyn" if self.options.vehicle_model == "rigid_body" else "exudyn-linear",
             n_t=n_t, q=q, q_t=rec.q_t[:n_t], q_tt=q_tt,
-            point_displacement=q @ point_rows.T, point_acceleration=q_tt @ point_rows.T,
+            point_displacement=q @ output_rows.T, point_acceleration=q_tt @ output_rows.T,
             u=rec.u[:n_t], u_tt=rec.u_tt[:n_t], multipliers=rows.reshape(n_t, -1),
             drift=rec.drift[:n_t], diagnostics=diagnostics)
