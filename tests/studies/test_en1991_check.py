@@ -102,6 +102,10 @@ def test_small_check_end_to_end(tmp_path, capsys):
     speed = float(best["speed_kmh [km/h]"])
     predicted = [3.6 * f1 * 18.0 / k for k in range(1, 10)]
     assert min(abs(speed - v) for v in predicted) <= spec.speed_step_kmh
+    peak = next(t for t in summary["train_peaks"] if t["train"] == "HSLM-A1")
+    assert peak["speed_kmh"] == speed
+    assert peak["predicted_kmh"] == pytest.approx(3.6 * f1 * 18.0 / peak["k"], rel=1e-3)
+    assert abs(peak["difference_kmh"]) <= spec.speed_step_kmh
     governing = summary["governing"]["deck_acceleration"]
     assert governing["value"] == pytest.approx(max(float(r["deck_acceleration [m/s2]"])
                                                    for r in rows))

@@ -23,6 +23,7 @@ from bridge_fem.modal_file import from_fe_model, write_modal_file
 from bridge_fem.simple import simply_supported_beam
 from bridge_fem.track import RailFoundation, RailLine
 from vbi_exudyn import InputError, build_problem, parse_scenario, solve, solve_scenario
+from vbi_exudyn.cli.main import main
 from vbi_exudyn.results.file import read_result, write_result
 from vbi_exudyn.results.points import output_peaks
 from vbi_exudyn.studies.build import build_bridge
@@ -351,3 +352,16 @@ x = 6.0
     write_modal_file(tmp_path / "model.h5", from_fe_model(beam.model, modal, {"beam": rail}))
     with pytest.raises(InputError, match=r"\[\[output.point\]\].*type = 'modal'"):
         parse_scenario(text, path)
+
+
+def test_vbi_run_prints_and_stores_the_member_peaks(tmp_path, capsys):
+    scenario = _scenario(tmp_path)
+    out = tmp_path / "out"
+    assert main(["run", str(scenario.path), "--out", str(out), "--solver", "condensed"]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    mid = summary["outputs"]["members"]["mid_My"]
+    line = next(line for line in printed.splitlines() if line.startswith("mid_My "))
+    assert f"{mid['min']:.5g}" in line and "N m" in line
+    assert read_result(out / "results.h5").member_force_names == tuple(
+        summary["outputs"]["members"])

@@ -36,6 +36,7 @@ from vbi_exudyn.studies.build import build_problem
 from vbi_exudyn.studies.outputs import (
     contact_warnings,
     invalid_reasons,
+    member_lines,
     summary_lines,
     write_run_outputs,
 )
@@ -147,7 +148,7 @@ def command(args: argparse.Namespace) -> int:
         print(f"wrote {out_dir / 'results.h5'}, summary.json, fig3.png")
         for line in contact_warnings(result):
             print(line, file=sys.stderr)
-        print("\n".join(summary_lines(summary)))
+        print("\n".join(summary_lines(summary) + member_lines(summary)))
     reasons = invalid_reasons(result)
     if reasons:
         print(f"vbi run: results INVALID (kept in {out_dir}, \"valid\": false in "

@@ -279,9 +279,11 @@ def member_force_terms(problem: VBIProblem, blocks: VehicleBlocks, times: np.nda
         x_c, comp = X[:, layout.row_axle], layout.row_component
         w_left, w_right = layout.row_left, layout.row_right
     force = np.where(layout.on_bridge(x_c), force, 0.0)              # (n_t, n)
-    if correct:
-        B = layout.history_rows(X, n_derivatives=1)[0]               # (n_t, n, n_m)
-        out -= np.einsum("tc,tcm->tm", force, B)
+    if correct:          # in blocks of steps: the rows are (steps, contacts, members)
+        block = max(1, _ROWS_BLOCK_VALUES // max(1, force.shape[1] * len(members)))
+        for k in range(0, n_t, block):
+            B = layout.history_rows(X[k:k + block], n_derivatives=1)[0]
+            out[k:k + block] -= np.einsum("tc,tcm->tm", force[k:k + block], B)
     # the force on the rail: −λ along Z (vertical rows) or Y (lateral rows)
     direction = np.where(comp[:, None] == 0, [0.0, 0.0, 1.0], [0.0, 1.0, 0.0])
     for j, seg in segments:
@@ -311,6 +313,8 @@ def _flexibility_tables(problem: VBIProblem) -> tuple[ModalRailTable, ModalRailT
     return left, right
 
 
+#: rail-row values evaluated at once by member_force_terms (bounds its memory: 8 bytes each)
+_ROWS_BLOCK_VALUES = 2_000_000
 #: Gauss–Legendre points per side of the section for a load spread by a rail foundation
 _SPREAD_POINTS = 16
 

@@ -99,7 +99,9 @@ Files in the output folder
 ``inputs/`` (base scenario, beam-file variants, the sweep file), ``sweep/`` (the sweep's
 own output: cases, sweep.csv, sweep.json, figures; rerunning the check resumes it),
 ``check.csv`` (one row per train x speed x mass variant, units in the header),
-``check.json`` (spec, bridge data, table, governing cases, envelopes) and
+``check.json`` (spec, bridge data, table, governing cases, envelopes, and per train the
+speed of its largest deck acceleration against the nearest 3.6 f1 D / k,
+:func:`train_peaks`) and
 ``envelope.png`` (:func:`vbi_exudyn.viz.check_plots.envelope_figure`).
 
 Errors: every problem with the spec is one :class:`~vbi_exudyn.errors.InputError` line
@@ -138,6 +140,7 @@ from vbi_exudyn.viz.check_plots import EnvelopeSeries, envelope_figure
 
 __all__ = ["CheckSpec", "parse_check", "load_check", "phi2", "phi3", "determinant_length",
            "InfluenceLine", "influence_line", "static_deflection", "CheckResult",
+           "train_peaks", "deck_points", "span_midspan_nodes",
            "run_check", "check_table_text", "DECK_LIMITS", "FILE_KEY", "TRAIN_KEY",
            "SPEED_KEY"]
 
@@ -728,6 +731,7 @@ def run_check(spec: CheckSpec, out_dir: str | Path, workers: int | None = None,
                "passed": all(r["passed"] is True for r in table if r["check"]), "table": table,
                "governing": governing, "envelopes": envelopes,
                "resonance_speeds_kmh": resonance,
+               "train_peaks": train_peaks(rows, variants),
                "static_deflection_m": {f"{f}:HSLM-A{k}": list(y) for (f, k), y in
                                        y_stat.items()},
                "units": dict(COLUMNS), "sweep": str(out_dir / "sweep")}
@@ -758,6 +762,40 @@ def _governing(rows: list[dict[str, Any]], quantity: str) -> dict[str, Any] | No
     best = max(ok, key=lambda r: r[quantity])
     return {"value": best[quantity], "train": best["train"], "speed_kmh": best["speed_kmh"],
             "mass_factor": best["mass_factor"]}
+
+
+def train_peaks(rows: list[dict[str, Any]], variants: Sequence[_Variant]
+                ) -> list[dict[str, Any]]:
+    """Per mass variant and train: the speed of its largest deck acceleration and the
+    predicted resonance 3.6 f1 D / k inside the speed range nearest to it (f1 of the
+    variant, D the coach length; ``k`` and the difference in km/h; None when no
+    resonance of the train lies in the range; ``at_range_end``: the peak is at the lowest
+    or highest speed, the flank of a resonance outside the range), the check of the
+    resonance formula."""
+    out = []
+    for v in variants:
+        trains = dict.fromkeys(r["train"] for r in rows if r["mass_factor"] == v.factor)
+        for train in trains:
+            mine = [r for r in rows if r["mass_factor"] == v.factor and r["train"] == train
+                    and r["status"] == "ok" and math.isfinite(r["deck_acceleration"])]
+            if not mine:
+                continue
+            best = max(mine, key=lambda r: r["deck_acceleration"])
+            f1, D = v.f_vertical[0], best["coach_length_D"]
+            speeds = [r["speed_kmh"] for r in mine]
+            inside = [(3.6 * f1 * D / k, k) for k in range(1, 50)
+                      if min(speeds) <= 3.6 * f1 * D / k <= max(speeds)]
+            entry = {"mass_factor": v.factor, "train": train, "f1_hz": f1,
+                     "coach_length_m": D, "speed_kmh": best["speed_kmh"],
+                     "deck_acceleration": best["deck_acceleration"], "k": None,
+                     "predicted_kmh": None, "difference_kmh": None,
+                     "at_range_end": best["speed_kmh"] in (min(speeds), max(speeds))}
+            if inside:   # else: no resonance of this train in the range (a flank's end)
+                predicted, k = min(inside, key=lambda pk: abs(best["speed_kmh"] - pk[0]))
+                entry.update(k=k, predicted_kmh=predicted,
+                             difference_kmh=best["speed_kmh"] - predicted)
+            out.append(entry)
+    return out
 
 
 def _envelopes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:

@@ -38,6 +38,7 @@ from vbi_exudyn.studies.schema import Scenario
 from vbi_exudyn.viz.plots import fig3
 
 __all__ = ["RUN_FILES", "SUMMARY_FILE", "run_summary", "write_run_outputs", "summary_lines",
+           "member_lines",
            "contact_warnings", "invalid_reasons", "contact_reason"]
 
 #: the files :func:`write_run_outputs` writes
@@ -120,6 +121,18 @@ def summary_lines(summary: dict[str, Any]) -> list[str]:
     (:func:`~vbi_exudyn.results.checks.table.format_table`)."""
     rows = [CheckRow.from_dict(row) for row in summary["checks"]]
     return format_table(rows).splitlines()
+
+
+def member_lines(summary: dict[str, Any]) -> list[str]:
+    """The member-force peaks of a run summary (:func:`run_summary`), one line each
+    (none when the scenario asked for no member outputs)."""
+    members = summary["outputs"]["members"]
+    if not members:
+        return []
+    lines = [f"{'member force':<28} {'min':>12} {'max':>12} {'unit':<5} t(|max|) [s]"]
+    lines += [f"{name:<28} {p['min']:>12.5g} {p['max']:>12.5g} {p['unit']:<5} "
+              f"{p['time_abs_max']:.3f}" for name, p in members.items()]
+    return lines
 
 
 def contact_warnings(result: SimulationResult) -> list[str]:

@@ -15,7 +15,9 @@ wall times (``wall_time`` the time integration, ``case_time`` the whole case on 
 worker; ``started_at`` / ``finished_at`` its start and end, seconds since the epoch on
 the worker's clock), the worker (``host:pid``), status (``"ok"`` | ``"failed"``) with a
 one-line reason, the peaks of :data:`~vbi_exudyn.studies.sweep_summary.PEAK_UNITS`, the
-case's warnings and the result file's name. A case fails if building or solving its
+peaks of every bridge point and member output (``output_peaks``,
+:func:`vbi_exudyn.results.points.output_peaks`), the case's warnings and the result
+file's name. A case fails if building or solving its
 problem raises (the message is the reason), or if its result is invalid — the
 rigid-contact assumption breaks anywhere in the run (a wheel unloads, P <= 0, or a
 wheelset slides, abs(Q) > mu P) or the solver flagged it — the same rule and reason text
