@@ -6,6 +6,7 @@ from scenario_texts import TWO_VEHICLES_ON_BEAM
 
 from vbi_exudyn import build_problem, load_scenario, parse_scenario
 from vbi_exudyn.cli import main
+from vbi_exudyn.results.file import read_result
 
 GOOD = TWO_VEHICLES_ON_BEAM
 
@@ -139,7 +140,15 @@ def test_compare_writes_overlay_and_table(tmp_path, capsys):
     path.write_text(GOOD)
     out = tmp_path / "cmp"
     assert main(["compare", str(path), "--out", str(out), "--quiet"]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["compare.json", "compare.png"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "compare.json", "compare.png", "results_condensed.h5", "results_exudyn.h5"]
+    # both runs are kept, and compare.json (the mark of a complete comparison) is last
+    kept = {name: read_result(out / f"results_{name}.h5") for name in ("exudyn", "condensed")}
+    assert all(r.solver.startswith(name) for name, r in kept.items())
+    assert all(r.time.size > 1 and r.time.shape == kept["exudyn"].time.shape
+               for r in kept.values())
+    last = (out / "compare.json").stat().st_mtime_ns
+    assert all(p.stat().st_mtime_ns <= last for p in out.iterdir())
     rows = json.loads((out / "compare.json").read_text())["rows"]
     # a coarse case (dt = 2 ms): this checks the command; solver agreement at the
     # acceptance settings is tests/paper/test_cross_validation.py

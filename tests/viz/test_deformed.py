@@ -8,6 +8,7 @@ import pytest
 
 from bridge_fem.errors import FEModelError
 from bridge_fem.figures import amplification_factor, plot_deformed_shapes
+from bridge_fem.io import write_series
 from bridge_fem.statics import solve_static
 from vbi_exudyn import build_problem, load_scenario, solve
 from vbi_exudyn.cli import main
@@ -171,6 +172,14 @@ def test_vbi_run_vtk_writes_the_series_and_fig4(tmp_path):
 
     assert meshio.read(out / "bridge.vtu").points.shape == (model.n_nodes, 3)
     entries = ET.parse(out / "bridge_deformed.pvd").getroot().findall(".//DataSet")
+    # the frames live in bridge_deformed/ next to the .pvd, named by relative path
+    files = [e.get("file") for e in entries]
+    assert files == [f"bridge_deformed/bridge_deformed_{k:04d}.vtu" for k in range(len(files))]
+    assert sorted(p.name for p in (out / "bridge_deformed").iterdir()) == \
+        [f.split("/")[1] for f in files]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "bridge.vtu", "bridge_deformed", "bridge_deformed.pvd", "fig3.png", "fig4.png",
+        "results.h5", "summary.json"]
     times = np.array([float(e.get("timestep")) for e in entries])
     np.testing.assert_allclose(np.diff(times), step, rtol=0, atol=1e-9)
     assert times[0] == result.time[0]
@@ -213,3 +222,26 @@ def test_bad_vtk_step_exits_2_with_one_line(tmp_path, capsys, extra):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--vtk-step" in err, err
     assert not out.exists()
+
+
+def test_series_frames_in_a_subfolder_and_a_shorter_rerun(tmp_path, beam):
+    """write_series(frame_folder=...): frames in the subfolder, the .pvd's relative paths
+    read back by meshio from any working folder; a shorter series removes the surplus
+    frames of the earlier one."""
+    model = beam.model
+    u = np.random.default_rng(1).normal(size=(3, model.n_dof))
+    pvd = write_series(tmp_path / "s.pvd", model, u, frame_folder="s")
+    entries = ET.parse(pvd).getroot().findall(".//DataSet")
+    assert [e.get("file") for e in entries] == ["s/s_0000.vtu", "s/s_0001.vtu", "s/s_0002.vtu"]
+    for k, entry in enumerate(entries):
+        frame = meshio.read(pvd.parent / entry.get("file"))
+        np.testing.assert_array_equal(frame.point_data["displacement"],
+                                      u[k].reshape(-1, 6)[:, :3])
+    write_series(tmp_path / "s.pvd", model, u[:1], frame_folder="s")
+    assert [p.name for p in (tmp_path / "s").iterdir()] == ["s_0000.vtu"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s", "s.pvd"]
+    with pytest.raises(FEModelError, match="frame_folder"):
+        write_series(tmp_path / "t.pvd", model, u, frame_folder="a/b")
+    (tmp_path / "f").write_text("a file")
+    with pytest.raises(FEModelError, match="not a folder"):
+        write_series(tmp_path / "t.pvd", model, u, frame_folder="f")

@@ -1,4 +1,5 @@
-"""``vbi compare``: run a scenario with both solvers; overlay figure and table of differences."""
+"""``vbi compare``: run a scenario with both solvers; both results, overlay figure and
+table of differences."""
 from __future__ import annotations
 
 import argparse
@@ -9,11 +10,12 @@ from vbi_exudyn.cli._inputs import read_scenario
 from vbi_exudyn.cli._warnings import release_warnings
 from vbi_exudyn.io.jsonout import json_text
 from vbi_exudyn.results.compare import compare_results, format_comparison
+from vbi_exudyn.results.file import write_result
 from vbi_exudyn.studies.build import build_problem
 from vbi_exudyn.studies.run import solve_scenario
 from vbi_exudyn.viz.plots import overlay
 
-__all__ = ["COMPARED", "add_parser", "command"]
+__all__ = ["COMPARED", "add_parser", "command", "result_file_name"]
 
 #: the solvers compared: the result and the reference of the table
 COMPARED = ("exudyn", "condensed")
@@ -30,9 +32,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def command(args: argparse.Namespace) -> None:
-    """Run ``vbi compare``: compare.png and compare.json in ``--out`` (checked before any
-    work: :func:`vbi_exudyn._util.files.check_output_dir`), the table on stdout.
-    compare.json is written last, so its presence marks a complete comparison."""
+    """Run ``vbi compare``: each solver's result (results_<solver>.h5,
+    :func:`vbi_exudyn.results.file.write_result`), compare.png and compare.json in
+    ``--out`` (checked before any work: :func:`vbi_exudyn._util.files.check_output_dir`),
+    the table on stdout. compare.json is written last, so its presence marks a complete
+    comparison."""
     scenario = read_scenario(args.scenario)
     out_dir = Path(args.out) if args.out else Path("results") / f"{scenario.name}_compare"
     check_output_dir(out_dir, "--out")  # before the two solves
@@ -43,9 +47,17 @@ def command(args: argparse.Namespace) -> None:
     rows = compare_results(*results)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "compare.json").unlink(missing_ok=True)
+    for name, result in zip(COMPARED, results):
+        write_result(out_dir / result_file_name(name), result)
     overlay(results, out_dir / "compare.png")
     write_text_atomically(out_dir / "compare.json", json_text(
         {"scenario": str(scenario.path), "rows": rows,
          "wall_time": {name: r.wall_time for name, r in zip(COMPARED, results)}}, indent=2))
     print(format_comparison(rows, COMPARED))
-    print(f"wrote {out_dir / 'compare.png'} and compare.json")
+    print(f"wrote {out_dir / 'compare.png'}, "
+          f"{', '.join(result_file_name(name) for name in COMPARED)} and compare.json")
+
+
+def result_file_name(solver: str) -> str:
+    """The file of one solver's result in a comparison folder: ``results_<solver>.h5``."""
+    return f"results_{solver}.h5"

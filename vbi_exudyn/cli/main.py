@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib import metadata
 
 from bridge_fem.errors import FEModelError
 from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt
@@ -55,9 +56,20 @@ __all__ = ["INTERRUPTED", "build_parser", "main"]
 _COMMANDS = (modal, run, report, compare, vehicle, sweep, check)
 
 
+def _version() -> str:
+    """The installed version of the distribution ``vbi-exudyn`` ("unknown" if it is not
+    installed, e.g. run from a bare source tree)."""
+    try:
+        return metadata.version("vbi-exudyn")
+    except metadata.PackageNotFoundError:
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``vbi`` argument parser with every sub-command."""
     parser = argparse.ArgumentParser(prog="vbi", description="3D vehicle-bridge interaction")
+    parser.add_argument("--version", action="version", version=f"vbi-exudyn {_version()}",
+                        help="print the package version and exit")
     sub = parser.add_subparsers(dest="command", required=True)
     for command in _COMMANDS:
         command.add_parser(sub)

@@ -100,8 +100,8 @@ def _write_deformed_outputs(out_dir: Path, problem: VBIProblem, result: Simulati
                             vtk_step: float | None, quiet: bool) -> list[Path]:
     """fig4.png (the paper's Fig. 4: six instants evenly spaced while the train is on the
     bridge, :func:`vbi_exudyn.viz.deformed.paper_instants`) and, with ``vtk_step`` [s],
-    bridge.vtu and bridge_deformed.pvd with a frame every ``vtk_step`` over the run;
-    returns the paths written."""
+    bridge.vtu and bridge_deformed.pvd with a frame every ``vtk_step`` over the run (the
+    frames in the subfolder bridge_deformed/); returns the paths written."""
     paths = [write_fig4(out_dir / "fig4.png", problem.fe_model, problem.bridge, result)]
     written = ["fig4.png"]
     if vtk_step is not None:
@@ -109,7 +109,8 @@ def _write_deformed_outputs(out_dir: Path, problem: VBIProblem, result: Simulati
         mesh, series = write_deformed_series(out_dir, problem.fe_model, problem.bridge,
                                              result, vtk_step)
         paths += [mesh, series]
-        written += ["bridge.vtu", f"{series.name} ({time.perf_counter() - start:.1f} s)"]
+        written += ["bridge.vtu", f"{series.name} (frames in {series.stem}/, "
+                    f"{time.perf_counter() - start:.1f} s)"]
     if not quiet:
         print(f"wrote {', '.join(written)}")
     return paths

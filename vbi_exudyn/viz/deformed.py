@@ -153,6 +153,10 @@ def write_deformed_series(out_dir: str | Path, model: FEModel | None, bridge: Mo
     ``<out_dir>/bridge_deformed.pvd`` with frames every ``step`` seconds [s] over the whole
     run (:func:`series_indices`; frame time = the sample's time).
 
+    The frames go into the subfolder ``<out_dir>/bridge_deformed/``
+    (``bridge_deformed_0000.vtu`` ...), which the ``.pvd`` names by relative path: keep
+    the two together to open the series in ParaView.
+
     Returns
     -------
     (mesh path, pvd path)
@@ -164,7 +168,8 @@ def write_deformed_series(out_dir: str | Path, model: FEModel | None, bridge: Mo
     names = [f"t = {result.time[i]:.6g} s" for i in indices]
     series = write_series(out_dir / "bridge_deformed.pvd", model,
                           nodal_displacements(bridge, result, indices),
-                          times=result.time[indices], names=names)
+                          times=result.time[indices], names=names,
+                          frame_folder="bridge_deformed")
     return mesh, series
 
 
