@@ -36,6 +36,9 @@ _LAZY = {
     "VBIProblem": "vbi_exudyn.problem",
     "arch_problem": "vbi_exudyn.problem",
     "beam_problem": "vbi_exudyn.problem",
+    "paper_train": "vbi_exudyn.vehicles.trains",
+    "build_arch_bridge": "bridge_fem.arch",
+    "arch_modal_analysis": "bridge_fem.arch",
     "solve": "vbi_exudyn.solvers",
     "METHODS": "vbi_exudyn.solvers",
     "SimulationResult": "vbi_exudyn.results.result",
@@ -48,6 +51,8 @@ _LAZY = {
     "find_row": "vbi_exudyn.results.checks",
     "Limits": "vbi_exudyn.results.checks",
     "contact_events": "vbi_exudyn.results.safety",
+    "compare_results": "vbi_exudyn.results.compare",
+    "format_comparison": "vbi_exudyn.results.compare",
     "fig3": "vbi_exudyn.viz.plots",
     "load_sweep": "vbi_exudyn.studies.sweep",
     "run_sweep": "vbi_exudyn.studies.sweep",
@@ -62,15 +67,19 @@ __all__ = [
     "run_scenario",
     "solve_scenario", "write_run_outputs",
     "VBIProblem", "arch_problem", "beam_problem", "solve", "METHODS",
+    "paper_train", "build_arch_bridge", "arch_modal_analysis",
     "SimulationResult", "Diagnostics", "read_result", "write_result",
     "safety_summary", "contact_events", "check_table", "format_table", "find_row", "Limits",
+    "compare_results", "format_comparison",
     "fig3",
     "load_sweep", "run_sweep", "sample_statistics", "open_sweep_dataset", "ResultStorage",
 ]
 
 if TYPE_CHECKING:  # the same names for type checkers and IDEs
+    from bridge_fem.arch import arch_modal_analysis, build_arch_bridge
     from vbi_exudyn.problem import VBIProblem, arch_problem, beam_problem
     from vbi_exudyn.results.checks import Limits, check_table, find_row, format_table
+    from vbi_exudyn.results.compare import compare_results, format_comparison
     from vbi_exudyn.results.file import ResultStorage, read_result, write_result
     from vbi_exudyn.results.result import Diagnostics, SimulationResult
     from vbi_exudyn.results.safety import contact_events, safety_summary
@@ -82,6 +91,7 @@ if TYPE_CHECKING:  # the same names for type checkers and IDEs
     from vbi_exudyn.studies.statistics import sample_statistics
     from vbi_exudyn.studies.sweep import load_sweep, run_sweep
     from vbi_exudyn.studies.sweep_dataset import open_sweep_dataset
+    from vbi_exudyn.vehicles.trains import paper_train
     from vbi_exudyn.viz.plots import fig3
 
 
