@@ -13,11 +13,14 @@ from bridge_fem.statics import solve_static
 from vbi_exudyn import build_problem, load_scenario, solve
 from vbi_exudyn.cli import main
 from vbi_exudyn.results.file import read_result
+from vbi_exudyn.viz import deformed
 from vbi_exudyn.viz.deformed import (
     nodal_displacements,
+    panel_title,
     paper_instants,
     series_indices,
     vehicles_on_bridge,
+    write_fig4,
 )
 
 # the 25 m Yang & Yau beam: E = 2.87 GPa, I = 2.9 m^4 (bridge_fem.simple)
@@ -157,6 +160,75 @@ def test_plot_deformed_shapes_six_panels_one_factor(beam_run, tmp_path):
         plot_deformed_shapes(problem.fe_model, u, ["t"] * 6, tmp_path / "g.png", scale=-1.0)
     with pytest.raises(FEModelError, match="titles"):
         plot_deformed_shapes(problem.fe_model, u, ["t"], tmp_path / "g.png")
+
+
+def _markers(ax):
+    """The axle markers of a panel: its lines drawn with triangles."""
+    return [line for line in ax.get_lines() if line.get_marker() == "v"]
+
+
+def test_plot_deformed_shapes_colour_bar_and_axle_markers(beam_run, tmp_path):
+    """One colour bar of |u| [mm] from 0 to the largest translation; the first and last
+    axle positions marked in every panel (at the given X, on the deck), none without
+    axle_x; the amplification factor stated once, in the figure title only."""
+    problem, result = beam_run
+    model = problem.fe_model
+    u = nodal_displacements(problem.bridge, result, paper_instants(result))
+    axles = np.array([[2.0 + 3 * k, 5.0 + 3 * k] for k in range(6)])
+    axles[5, 0] = np.nan                                   # one axle only in panel (f)
+    _, axes = plot_deformed_shapes(model, u, [f"panel {k}" for k in range(6)],
+                                   tmp_path / "f.png", axle_x=axles)
+    fig = axes[0].figure
+    bars = [ax for ax in fig.axes if ax not in axes]
+    assert len(bars) == 1 and bars[0].get_ylabel() == "displacement magnitude |u| [mm]"
+    peak_mm = 1e3 * np.linalg.norm(u.reshape(6, -1, 6)[:, :, :3], axis=2).max()
+    assert bars[0].get_ylim() == pytest.approx((0.0, peak_mm))
+    scale = amplification_factor(model, u.reshape(6, -1, 6)[:, :, :3])
+    for k, ax in enumerate(axes):
+        (marker,) = _markers(ax)
+        xs, _, zs = marker.get_data_3d()
+        wanted = axles[k][np.isfinite(axles[k])]
+        np.testing.assert_allclose(np.sort(xs), [wanted.min(), wanted.max()],
+                                   atol=scale * np.abs(u[k, 0::6]).max() + 1e-9)
+        # on the deformed deck: below the undeformed beam (it sags under the load)
+        assert np.all(zs <= model.nodes[:, 2].max() + 1e-9)
+        assert "amplified" not in ax.get_title()
+    assert fig._suptitle.get_text().count("amplified") == 1
+    assert "first and last axle" in fig._suptitle.get_text()
+    _, plain = plot_deformed_shapes(model, u, ["t"] * 6, tmp_path / "g.png")
+    assert not any(_markers(ax) for ax in plain)
+    with pytest.raises(FEModelError, match="axle_x"):
+        plot_deformed_shapes(model, u, ["t"] * 6, tmp_path / "g.png", axle_x=axles[:2])
+
+
+def test_write_fig4_marks_the_first_and_last_axle_on_the_bridge(beam_run, tmp_path,
+                                                                monkeypatch):
+    """write_fig4 passes, for every panel, the extreme positions of the contact points on
+    the bridge at that instant; the panel titles state them."""
+    problem, result = beam_run
+    seen = {}
+    original = deformed.plot_deformed_shapes
+
+    def spy(model, displacements, titles, path, scale=None, axle_x=None):
+        seen.update(titles=titles, axle_x=np.asarray(axle_x))
+        return original(model, displacements, titles, path, scale=scale, axle_x=axle_x)
+
+    monkeypatch.setattr(deformed, "plot_deformed_shapes", spy)
+    path = write_fig4(tmp_path / "fig4.png", problem.fe_model, problem.bridge, result)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    indices = paper_instants(result)
+    assert seen["axle_x"].shape == (indices.size, 2)
+    for k, i in enumerate(indices):
+        x = result.contact_x[i][result.on_bridge[i]]
+        np.testing.assert_allclose(seen["axle_x"][k], [x.min(), x.max()])
+        assert seen["titles"][k] == panel_title(result, i, "abcdef"[k])
+        assert f"axle at x = {x.min():.1f} m" in seen["titles"][k]   # one contact point
+
+
+def test_panel_title_without_axles_on_the_bridge(beam_run):
+    _, result = beam_run
+    assert panel_title(result, 0, "a") == (f"(a) t = {result.time[0]:.3f} s: 0 vehicles on "
+                                           "the bridge")
 
 
 def test_vbi_run_vtk_writes_the_series_and_fig4(tmp_path):

@@ -141,10 +141,20 @@ def vehicles_on_bridge(result: SimulationResult, index: int) -> int:
 
 
 def panel_title(result: SimulationResult, index: int, label: str) -> str:
-    """'(a) t = 6.120 s, 3 vehicles on the bridge' for sample ``index``."""
+    """'(a) t = 6.120 s: 3 vehicles on the bridge, axles at x = 12.0 ... 140.0 m' for
+    sample ``index``: the span along the track [m] from the rearmost to the front-most
+    axle on the bridge ('axle at x = 3.6 m' when they coincide, e.g. a sprung mass; no
+    axle part when no axle is on it)."""
     n = vehicles_on_bridge(result, index)
-    return (f"({label}) t = {result.time[index]:.3f} s, {n} vehicle{'s' if n != 1 else ''} "
+    text = (f"({label}) t = {result.time[index]:.3f} s: {n} vehicle{'s' if n != 1 else ''} "
             "on the bridge")
+    on = np.asarray(result.on_bridge[index], dtype=bool).ravel()
+    x = np.asarray(result.contact_x[index], dtype=float).ravel()[on]
+    if x.size and f"{x.min():.1f}" == f"{x.max():.1f}":
+        text += f", axle at x = {x.min():.1f} m"
+    elif x.size:
+        text += f", axles at x = {x.min():.1f} ... {x.max():.1f} m"
+    return text
 
 
 def write_deformed_series(out_dir: str | Path, model: FEModel | None, bridge: ModalBridge,
@@ -177,10 +187,19 @@ def write_fig4(path: str | Path, model: FEModel | None, bridge: ModalBridge,
                result: SimulationResult, scale: float | None = None) -> Path:
     """The paper's Fig. 4 for a run: deformed bridge at the :func:`paper_instants`, one
     panel each, one amplification factor ``scale`` [-] for all (default: see
-    :func:`bridge_fem.figures.plot_deformed_shapes`). Returns the PNG path."""
+    :func:`bridge_fem.figures.plot_deformed_shapes`), coloured by |u| [mm] with a colour
+    bar. Every panel marks the train: the rearmost and the front-most axle on the
+    bridge at that instant (``result.contact_x`` where ``result.on_bridge``; the track's
+    x is the model's X). Returns the PNG path."""
     model = check_model(model, bridge)
     indices = paper_instants(result)
     titles = [panel_title(result, i, chr(ord("a") + k)) for k, i in enumerate(indices)]
+    axles = np.full((indices.size, 2), np.nan)      # [m]: (rearmost, front-most)
+    for k, i in enumerate(indices):
+        on = np.asarray(result.on_bridge[i], dtype=bool).ravel()
+        x = np.asarray(result.contact_x[i], dtype=float).ravel()[on]
+        if x.size:
+            axles[k] = x.min(), x.max()
     written, _ = plot_deformed_shapes(model, nodal_displacements(bridge, result, indices),
-                                      titles, path, scale=scale)
+                                      titles, path, scale=scale, axle_x=axles)
     return written
