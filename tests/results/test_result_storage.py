@@ -12,6 +12,7 @@ from vbi_exudyn.errors import InputError
 from vbi_exudyn.results.file import (
     HISTORY_FIELDS,
     ResultStorage,
+    attr_scalar,
     read_result,
     read_storage,
     write_result,
@@ -42,7 +43,7 @@ def test_history_fields_are_the_time_axis_arrays(result):
     assert HISTORY_FIELDS[0] == "time"
     assert set(HISTORY_FIELDS) == {name for name, a in _arrays(result).items()
                                    if name not in ("static_wheel_load", "mode_frequency_hz",
-                                                   "mode_damping_ratio")}
+                                                   "mode_damping_ratio", "point_mode_shapes")}
     assert all(getattr(result, name).shape[0] == n_t for name in HISTORY_FIELDS)
 
 
@@ -57,13 +58,17 @@ def test_default_round_trip_is_identical(tmp_path, result, storage):
         np.testing.assert_array_equal(value, original[name], err_msg=name)
     assert _metadata(back) == _metadata(result)
     with h5py.File(path, "r") as h5:
-        # the layout of before: one gzip dataset per array field, stored as computed
-        assert set(h5.keys()) == set(original)
+        # one dataset per array field at the root, stored as computed (netCDF has no
+        # bool: on_bridge is int8), gzip where it has data; plus the netCDF coordinates
+        assert set(original) <= set(h5.keys())
         for name, value in original.items():
-            assert h5[name].dtype == value.dtype and h5[name].compression == "gzip"
+            stored = np.dtype(np.int8) if value.dtype == np.bool_ else value.dtype
+            assert h5[name].dtype == stored, name
+            if name != "time" and value.size:
+                assert h5[name].compression == "gzip", name
         assert h5.attrs["storage_dtype"] == "float64"
-        assert h5.attrs["storage_decimate"] == 1
-        assert h5.attrs["n_steps_computed"] == result.time.shape[0]
+        assert attr_scalar(h5.attrs["storage_decimate"]) == 1
+        assert attr_scalar(h5.attrs["n_steps_computed"]) == result.time.shape[0]
     assert read_storage(path) == ResultStorage()
 
 
@@ -75,7 +80,8 @@ def test_float32_stores_histories_rounded_and_reads_float64(tmp_path, result):
         for name in HISTORY_FIELDS:
             original = getattr(result, name)
             if name == "time" or original.dtype != np.float64:
-                assert h5[name].dtype == original.dtype, name
+                stored = np.dtype(np.int8) if original.dtype == np.bool_ else original.dtype
+                assert h5[name].dtype == stored, name               # netCDF: bool as int8
             else:
                 assert h5[name].dtype == np.float32, name
     for name in HISTORY_FIELDS:

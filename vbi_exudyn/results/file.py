@@ -1,9 +1,15 @@
-"""The HDF5 file of a :class:`~vbi_exudyn.results.result.SimulationResult`.
+"""The file of a :class:`~vbi_exudyn.results.result.SimulationResult`: netCDF-4/HDF5.
 
-Layout (h5py): one dataset per array field under ``/``, the metadata as attributes of the
-root group (``scenario_text``, ``seed``, ``solver``, ``versions``, ``diagnostics``, the
-bridge point names and the mode classes as JSON, ``bridge_span``). :func:`read_result`
-restores an equal object. Written atomically (:func:`vbi_exudyn._util.files.atomic_path`).
+Layout: the labelled dataset of :func:`vbi_exudyn.results.dataset.result_dataset` (named
+dimensions, coordinates, CF ``units`` and ``long_name`` on every variable, provenance in
+the attributes) written with h5netcdf, so xarray (``xr.open_dataset(path,
+engine="h5netcdf")``), h5py, MATLAB and ParaView open it; every variable is an HDF5
+dataset of the field's name at the root. The root attributes also hold the point and
+member names, the mode classes and the storage as in the first format (``bridge_point_names``
+... as JSON), so h5py readers need no netCDF. :func:`read_result` restores an equal object
+from files of either format (``format`` ``"vbi-exudyn result 2"``, or ``1`` before). The
+variables are listed in docs/results-format.md. Written atomically
+(:func:`vbi_exudyn._util.files.atomic_path`).
 
 Storage (:class:`ResultStorage`)
 --------------------------------
@@ -42,16 +48,19 @@ import numpy as np
 
 from vbi_exudyn._util.files import atomic_path
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.results.dataset import result_dataset
 from vbi_exudyn.results.result import _NOT_TIME_AXIS, Diagnostics, SimulationResult
 
-__all__ = ["HISTORY_FIELDS", "ResultStorage", "write_result", "read_result", "read_storage"]
+__all__ = ["HISTORY_FIELDS", "ResultStorage", "write_result", "read_result", "read_storage",
+           "attr_scalar"]
 
 _METADATA = ("solver", "bridge_point_names", "scenario_text", "seed", "versions",
              "wall_time", "diagnostics", "bridge_span", "mode_class", "member_force_names",
              "member_force_units")
 _ARRAY_FIELDS = tuple(f.name for f in fields(SimulationResult) if f.name not in _METADATA)
 #: array fields added after the first format: optional on reading (defaults when absent)
-_OPTIONAL_ARRAYS = ("mode_frequency_hz", "mode_damping_ratio", "member_force")
+_OPTIONAL_ARRAYS = ("mode_frequency_hz", "mode_damping_ratio", "member_force",
+                    "point_mode_shapes")
 #: The time-history array fields of a result (axis 0 is time; ``time`` first), in file
 #: order: the arrays that :class:`ResultStorage` decimates and may store as float32.
 HISTORY_FIELDS = tuple(name for name in _ARRAY_FIELDS if name not in _NOT_TIME_AXIS)
@@ -124,17 +133,6 @@ class ResultStorage:
         return cls(data.get("dtype", "float64"), data.get("decimate", 1))
 
 
-def _stored_array(name: str, value: np.ndarray, storage: ResultStorage) -> np.ndarray:
-    """The array of field ``name`` as written with ``storage``."""
-    if name not in HISTORY_FIELDS or storage.is_default:
-        return value
-    stored = value[::storage.decimate]
-    if (storage.dtype == "float32" and name not in _FLOAT64_HISTORIES
-            and np.issubdtype(stored.dtype, np.floating)):
-        stored = stored.astype(np.float32)
-    return np.ascontiguousarray(stored)
-
-
 def write_result(path: str | Path, result: SimulationResult,
                  storage: ResultStorage | None = None) -> Path:
     """Write a result to HDF5 atomically (temporary file, then rename).
@@ -156,27 +154,34 @@ def write_result(path: str | Path, result: SimulationResult,
     storage = ResultStorage() if storage is None else storage
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    ds = result_dataset(result)
+    if not storage.is_default:         # the histories as stored (decimated, float32)
+        ds = ds.isel(time=slice(None, None, storage.decimate))
+        if storage.dtype == "float32":
+            for name in HISTORY_FIELDS:
+                if name in ds and name not in _FLOAT64_HISTORIES \
+                        and np.issubdtype(ds[name].dtype, np.floating):
+                    ds[name] = ds[name].astype(np.float32)
+    # the root attributes of the first format too: h5py readers find the names there
+    ds.attrs.update({
+        "bridge_point_names": json.dumps(list(result.bridge_point_names)),
+        "mode_class": json.dumps(list(result.mode_class)),
+        "member_force_names": json.dumps(list(result.member_force_names)),
+        "member_force_units": json.dumps(list(result.member_force_units)),
+        "storage_dtype": storage.dtype, "storage_decimate": storage.decimate,
+        "n_steps_computed": int(np.asarray(result.time).shape[0])})
+    encoding = {name: {"compression": "gzip", "compression_opts": 4}
+                for name in ds.data_vars if ds[name].size}
     with atomic_path(path, suffix=".h5") as tmp:
-        with h5py.File(tmp, "w") as h5:
-            for name in _ARRAY_FIELDS:
-                data = _stored_array(name, np.asarray(getattr(result, name)), storage)
-                h5.create_dataset(name, data=data, compression="gzip", compression_opts=4)
-            h5.attrs["solver"] = result.solver
-            h5.attrs["bridge_point_names"] = json.dumps(list(result.bridge_point_names))
-            h5.attrs["scenario_text"] = result.scenario_text
-            h5.attrs["seed"] = json.dumps(result.seed)
-            h5.attrs["versions"] = json.dumps(result.versions)
-            h5.attrs["wall_time"] = result.wall_time
-            h5.attrs["diagnostics"] = json.dumps(result.diagnostics.as_dict())
-            h5.attrs["bridge_span"] = result.bridge_span
-            h5.attrs["mode_class"] = json.dumps(list(result.mode_class))
-            h5.attrs["member_force_names"] = json.dumps(list(result.member_force_names))
-            h5.attrs["member_force_units"] = json.dumps(list(result.member_force_units))
-            h5.attrs["storage_dtype"] = storage.dtype
-            h5.attrs["storage_decimate"] = storage.decimate
-            h5.attrs["n_steps_computed"] = int(np.asarray(result.time).shape[0])
-            h5.attrs["format"] = "vbi-exudyn result 1"
+        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding, invalid_netcdf=True)
     return path
+
+
+def attr_scalar(value: Any) -> Any:
+    """A numeric HDF5 attribute as a Python scalar (netCDF stores numbers as 1-element
+    arrays, the first format as scalars)."""
+    array = np.asarray(value)
+    return array.reshape(-1)[0].item() if array.size == 1 else value
 
 
 def _checked(path: Path) -> Path:
@@ -230,7 +235,7 @@ def read_storage(path: str | Path) -> ResultStorage:
 def _storage(attrs: Any) -> ResultStorage:
     dtype = attrs.get("storage_dtype", "float64")
     dtype = dtype.decode() if isinstance(dtype, bytes) else str(dtype)
-    decimate = attrs.get("storage_decimate", 1)
+    decimate = attr_scalar(attrs.get("storage_decimate", 1))
     return ResultStorage(dtype, decimate.item() if isinstance(decimate, np.generic)
                          else decimate)
 
@@ -245,15 +250,16 @@ def _read(path: Path) -> SimulationResult:
     with h5py.File(path, "r") as h5:
         arrays = {name: _as_float64(h5[name][()]) for name in _ARRAY_FIELDS
                   if name in h5 or name not in _OPTIONAL_ARRAYS}
+        arrays["on_bridge"] = np.asarray(arrays["on_bridge"], dtype=bool)  # netCDF: int8
         return SimulationResult(
             solver=str(h5.attrs["solver"]),
             bridge_point_names=tuple(json.loads(h5.attrs["bridge_point_names"])),
             scenario_text=str(h5.attrs["scenario_text"]),
             seed=json.loads(h5.attrs["seed"]),
             versions=json.loads(h5.attrs["versions"]),
-            wall_time=float(h5.attrs["wall_time"]),
+            wall_time=float(attr_scalar(h5.attrs["wall_time"])),
             diagnostics=Diagnostics.from_dict(json.loads(h5.attrs.get("diagnostics", "{}"))),
-            bridge_span=float(h5.attrs.get("bridge_span", float("nan"))),
+            bridge_span=float(attr_scalar(h5.attrs.get("bridge_span", float("nan")))),
             mode_class=tuple(json.loads(h5.attrs.get("mode_class", "[]"))),
             member_force_names=tuple(json.loads(h5.attrs.get("member_force_names", "[]"))),
             member_force_units=tuple(json.loads(h5.attrs.get("member_force_units", "[]"))),

@@ -101,7 +101,8 @@ class Diagnostics:
 
 
 #: array fields that are not time histories (no time axis 0)
-_NOT_TIME_AXIS = ("static_wheel_load", "mode_frequency_hz", "mode_damping_ratio")
+_NOT_TIME_AXIS = ("static_wheel_load", "mode_frequency_hz", "mode_damping_ratio",
+                  "point_mode_shapes")
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,6 +152,11 @@ class SimulationResult:
     mode_class : tuple of str
         Class of each mode (:data:`bridge_fem.modal.MODE_CLASSES`: 'vertical', ...;
         empty when unknown).
+    point_mode_shapes : (n_points, n_modes) array
+        Φ at the output points, per unit modal coordinate [m/√kg or rad/√kg], so that
+        ``bridge_displacement ≈ modal_displacement @ point_mode_shapes.T`` (exactly for a
+        modal solver; the full-FE path's points are its nodal values, its q their modal
+        projection); (0, 0) when unknown (files written before it was stored).
     member_force_names : tuple of str
         Names of the member outputs (section forces chosen in the scenario,
         :class:`~vbi_exudyn.problem.MemberOutput`), e.g. ``'girder_mid_My'``.
@@ -196,6 +202,7 @@ class SimulationResult:
     mode_frequency_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_damping_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_class: tuple[str, ...] = ()
+    point_mode_shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     member_force_names: tuple[str, ...] = ()
     member_force_units: tuple[str, ...] = ()
     member_force: np.ndarray = None  # type: ignore[assignment]  # (n_t, 0) when None
@@ -221,6 +228,14 @@ class SimulationResult:
                              f"and {len(self.member_force_units)} units")
         for name in ("mode_frequency_hz", "mode_damping_ratio"):
             object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=float))
+        shapes = np.asarray(self.point_mode_shapes, dtype=float)
+        object.__setattr__(self, "point_mode_shapes",
+                           shapes.reshape(0, 0) if shapes.size == 0 else shapes)
+        n_points = len(self.bridge_point_names)
+        if shapes.size and (shapes.ndim != 2 or shapes.shape[0] != n_points
+                            or shapes.shape[1] != np.asarray(self.modal_displacement).shape[1]):
+            raise InputError(f"SimulationResult.point_mode_shapes: need shape ({n_points}, "
+                             f"n_modes), got {shapes.shape}")
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, np.ndarray):

@@ -422,6 +422,7 @@ def assemble_result(problem: VBIProblem, layout: ContactLayout, blocks: VehicleB
         mode_frequency_hz=np.array(problem.bridge.frequencies_hz, dtype=float),
         mode_damping_ratio=np.array(problem.bridge.zeta, dtype=float),
         mode_class=tuple(problem.bridge.mode_class),
+        point_mode_shapes=modal_point_rows(problem),
         scenario_text=problem.scenario_text, seed=problem.seed,
         wall_time=diagnostics.wall_time.get("integration", float("nan")),
         diagnostics=diagnostics)

@@ -67,7 +67,7 @@ import xarray as xr
 from dask.base import tokenize
 
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.results.file import HISTORY_FIELDS, read_storage
+from vbi_exudyn.results.file import HISTORY_FIELDS, attr_scalar, read_storage
 from vbi_exudyn.studies.sweep_summary import KEY_UNITS
 
 __all__ = ["HISTORY_DIMS", "HISTORY_UNITS", "open_sweep_dataset", "close_sweep_dataset"]
@@ -221,7 +221,8 @@ class _Case:
             if missing:
                 raise KeyError(f"no dataset {missing[0]!r}")
             self.n_steps = int(h5["time"].shape[0])
-            self.n_steps_computed = int(h5.attrs.get("n_steps_computed", self.n_steps))
+            self.n_steps_computed = int(attr_scalar(h5.attrs.get("n_steps_computed",
+                                                                 self.n_steps)))
             stat = os.stat(path)
             token = tokenize(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
             self.arrays = {name: (self._lazy(h5[name], f"{name}-{token}") if name in h5

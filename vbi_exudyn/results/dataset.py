@@ -1,0 +1,188 @@
+"""A :class:`~vbi_exudyn.results.result.SimulationResult` as a labelled xarray Dataset.
+
+Every array field is a data variable of the same name, with named dimensions, CF-style
+``units`` and a ``long_name`` (:data:`VARIABLES`). The dimensions and their coordinates:
+
+==================  ===========================================================
+``time``            the output times [s] (the ``time`` field itself)
+``mode``            1-based mode number; coordinates ``mode_frequency_hz`` [Hz],
+                    ``mode_damping_ratio`` [1], ``mode_class``
+``point``           output point names (e.g. ``midspan_centre_uz``); coordinates
+                    ``point_dof`` (``ux`` .. ``rz``), ``point_unit`` (``m`` or ``rad``)
+``member``          member output names (e.g. ``girder_mid_My``); ``member_unit``
+``vehicle``         1-based vehicle number, front to rear
+``vehicle_dof``     DOF labels (``carbody.z`` ...: vbi_exudyn.vehicles.dofs.DOF_LABELS)
+``carbody_point``   ``centre``, ``bogie1``, ``bogie2``
+``direction``       ``y``, ``z``
+``axle``            1-based axle (wheelset) of a vehicle
+``side``            ``left`` (+y), ``right``
+==================  ===========================================================
+
+The attributes hold the provenance: ``solver``, ``scenario_text``, ``seed``, ``versions``
+and ``diagnostics`` (JSON), the train ``speed_kmh`` and ``train``, the ``irregularity``
+(read from the scenario text when there is one), ``bridge_span`` [m] and
+``Conventions``. :func:`result_dataset` builds it, :func:`dataset_result` gives the
+result back; the result file (:mod:`vbi_exudyn.results.file`) is this dataset written as
+netCDF-4/HDF5.
+"""
+from __future__ import annotations
+
+import json
+import tomllib
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from vbi_exudyn.results.result import Diagnostics, SimulationResult
+from vbi_exudyn.vehicles.dofs import DOF_LABELS
+
+__all__ = ["VARIABLES", "DIMENSIONS", "result_dataset", "dataset_result", "FORMAT"]
+
+#: the ``format`` attribute of a result dataset / file
+FORMAT = "vbi-exudyn result 2"
+#: variable -> (dims, CF units, long name); units "see point_unit": per point
+VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    "time": (("time",), "s", "time"),
+    "modal_displacement": (("time", "mode"), "kg0.5 m",
+                           "bridge modal coordinate q (mass-normalised modes)"),
+    "modal_velocity": (("time", "mode"), "kg0.5 m s-1", "bridge modal velocity"),
+    "modal_acceleration": (("time", "mode"), "kg0.5 m s-2", "bridge modal acceleration"),
+    "bridge_displacement": (("time", "point"), "m or rad (point_unit)",
+                            "bridge displacement at the output points"),
+    "bridge_acceleration": (("time", "point"), "m s-2 or rad s-2 (point_unit)",
+                            "bridge acceleration at the output points"),
+    "vehicle_displacement": (("time", "vehicle", "vehicle_dof"), "m or rad",
+                             "vehicle coordinates from the reference configuration"),
+    "vehicle_acceleration": (("time", "vehicle", "vehicle_dof"), "m s-2 or rad s-2",
+                             "vehicle accelerations"),
+    "carbody_acceleration": (("time", "vehicle", "carbody_point", "direction"), "m s-2",
+                             "car-body acceleration at the centre and above the bogies"),
+    "wheel_normal_force": (("time", "vehicle", "axle", "side"), "N",
+                           "normal force of the rail on each wheel (pressing > 0)"),
+    "wheelset_lateral_force": (("time", "vehicle", "axle"), "N",
+                               "lateral force of the rails on each wheelset (+y)"),
+    "contact_x": (("time", "vehicle", "axle"), "m",
+                  "position of each contact point along the track"),
+    "on_bridge": (("time", "vehicle", "axle"), "1", "contact point on the deck"),
+    "constraint_drift": (("time",), "m", "largest contact position residual"),
+    "member_force": (("time", "member"), "N or N m (member_unit)",
+                     "section force of the member outputs (train and wind, local axes)"),
+    "static_wheel_load": (("vehicle", "axle", "side"), "N",
+                          "static wheel load on rigid rails"),
+    "mode_frequency_hz": (("mode",), "Hz", "natural frequency of the mode"),
+    "mode_damping_ratio": (("mode",), "1", "modal damping ratio"),
+    "point_mode_shapes": (("point", "mode"), "m kg-0.5 or rad kg-0.5 (point_unit)",
+                          "mode shapes at the output points (Phi rows)"),
+}
+#: the fixed labels of dimensions
+DIMENSIONS = {"carbody_point": ("centre", "bogie1", "bogie2"), "direction": ("y", "z"),
+              "side": ("left", "right")}
+#: variables a result may not know (empty arrays): left out of the dataset then
+_OPTIONAL = ("point_mode_shapes", "mode_frequency_hz", "mode_damping_ratio")
+#: vehicle DOF labels of the 2-DOF sprung mass (1-DOF: the first)
+_SPRUNG_DOFS = ("z_sprung", "z_unsprung")
+
+
+def _dof_labels(n_dof: int) -> tuple[str, ...]:
+    if n_dof == len(DOF_LABELS):
+        return DOF_LABELS
+    if n_dof <= len(_SPRUNG_DOFS):
+        return _SPRUNG_DOFS[:n_dof]
+    return tuple(f"dof{k + 1}" for k in range(n_dof))
+
+
+def _scenario_attrs(text: str) -> dict[str, Any]:
+    """Speed, train and irregularity from the scenario text ('' when not known)."""
+    try:
+        data = tomllib.loads(text) if text else {}
+    except tomllib.TOMLDecodeError:
+        data = {}
+    run, train, irr = (data.get(k, {}) for k in ("run", "train", "irregularity"))
+    if not all(isinstance(t, dict) for t in (run, train, irr)):
+        return {"speed_kmh": "", "train": "", "irregularity": ""}
+    kind = train.get("kind", "paper") if data else ""
+    described = {"paper": f"{train.get('n_vehicles', 1)} x {train.get('vehicle', 'pioneer_m')}",
+                 "hslm": f"HSLM-A{train.get('hslm', 1)}",
+                 "axle_loads": str(train.get("train", "")),
+                 "sprung_mass": str(train.get("vehicle", "sprung mass"))}.get(kind, "")
+    spectrum = irr.get("spectrum", "none") if data else ""
+    irregularity = (f"{spectrum}, seed {irr.get('seed')}" if spectrum not in ("none", "")
+                    else spectrum)
+    return {"speed_kmh": run.get("speed_kmh", ""), "train": described,
+            "irregularity": irregularity}
+
+
+def result_dataset(result: SimulationResult) -> xr.Dataset:
+    """The result as a labelled dataset (module docstring); arrays are not copied."""
+    n_v, n_a = np.asarray(result.static_wheel_load).shape[:2]
+    n_dof = np.asarray(result.vehicle_displacement).shape[2]
+    n_modes = np.asarray(result.modal_displacement).shape[1]
+    points = tuple(result.bridge_point_names)
+    data_vars = {}
+    for name, (dims, units, long_name) in VARIABLES.items():
+        if name == "time":
+            continue
+        value = np.asarray(getattr(result, name))
+        if name in _OPTIONAL and value.size == 0 and n_modes:
+            continue                     # unknown (an older result): not stored
+        data_vars[name] = (dims, value, {"units": units, "long_name": long_name})
+    coords: dict[str, Any] = {
+        "time": ("time", np.asarray(result.time),
+                 {"units": "s", "long_name": "time", "standard_name": "time"}),
+        "mode": ("mode", np.arange(1, n_modes + 1), {"long_name": "mode number"}),
+        "point": ("point", np.array(points, dtype=object), {"long_name": "output point"}),
+        "point_dof": ("point", np.array([p.rsplit("_", 1)[-1] for p in points],
+                                        dtype=object)),
+        "point_unit": ("point", np.array(["rad" if p.rsplit("_", 1)[-1].startswith("r")
+                                          else "m" for p in points], dtype=object)),
+        "member": ("member", np.array(result.member_force_names, dtype=object),
+                   {"long_name": "member output"}),
+        "member_unit": ("member", np.array(result.member_force_units, dtype=object)),
+        "vehicle": ("vehicle", np.arange(1, n_v + 1), {"long_name": "vehicle, front first"}),
+        "vehicle_dof": ("vehicle_dof", np.array(_dof_labels(n_dof), dtype=object)),
+        "axle": ("axle", np.arange(1, n_a + 1), {"long_name": "axle of the vehicle"}),
+        **{dim: (dim, np.array(labels, dtype=object)) for dim, labels in DIMENSIONS.items()},
+    }
+    if len(result.mode_class) == n_modes:
+        coords["mode_class"] = ("mode", np.array(result.mode_class, dtype=object))
+    attrs = {"format": FORMAT, "Conventions": "CF-1.8", "solver": result.solver,
+             "scenario_text": result.scenario_text, "seed": json.dumps(result.seed),
+             "versions": json.dumps(result.versions), "wall_time": result.wall_time,
+             "diagnostics": json.dumps(result.diagnostics.as_dict()),
+             "bridge_span": result.bridge_span, **_scenario_attrs(result.scenario_text)}
+    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+
+def _labels(ds: xr.Dataset, dim: str) -> tuple[str, ...]:
+    if dim not in ds.coords or ds.sizes.get(dim, 0) == 0:
+        return ()
+    return tuple(str(v) for v in ds[dim].values)
+
+
+def dataset_result(ds: xr.Dataset) -> SimulationResult:
+    """The :class:`SimulationResult` of a dataset of :func:`result_dataset` (float32
+    variables come back as float64; ``on_bridge`` as bool)."""
+    arrays: dict[str, Any] = {}
+    for name in VARIABLES:
+        if name not in ds.variables:
+            continue
+        value = np.asarray(ds[name].values)
+        if name == "on_bridge":
+            value = value.astype(bool)
+        elif np.issubdtype(value.dtype, np.floating) and value.dtype != np.float64:
+            value = value.astype(np.float64)
+        arrays[name] = value
+    return SimulationResult(
+        solver=str(ds.attrs["solver"]),
+        bridge_point_names=_labels(ds, "point"),
+        scenario_text=str(ds.attrs.get("scenario_text", "")),
+        seed=json.loads(ds.attrs.get("seed", "null")),
+        versions=json.loads(ds.attrs.get("versions", "{}")),
+        wall_time=float(ds.attrs.get("wall_time", float("nan"))),
+        diagnostics=Diagnostics.from_dict(json.loads(ds.attrs.get("diagnostics", "{}"))),
+        bridge_span=float(ds.attrs.get("bridge_span", float("nan"))),
+        mode_class=(_labels(ds, "mode_class") if "mode_class" in ds.coords else ()),
+        member_force_names=_labels(ds, "member"),
+        member_force_units=_labels(ds, "member_unit"),
+        **arrays)
