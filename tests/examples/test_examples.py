@@ -44,7 +44,13 @@ def _run(script: str, out_dir: Path, cwd: Path) -> subprocess.CompletedProcess[s
                           cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
 
 
-@pytest.mark.parametrize("script", sorted(EXAMPLES))
+#: the examples on the arch (several seconds each even with --quick) run with -m slow
+ARCH_EXAMPLES = ("arch_custom_train.py", "compare_solvers.py", "speed_study.py")
+
+
+@pytest.mark.parametrize("script", [
+    pytest.param(s, marks=pytest.mark.slow) if s in ARCH_EXAMPLES else s
+    for s in sorted(EXAMPLES)])
 def test_example_runs_quick(script, tmp_path):
     out_dir = tmp_path / "out"
     run = _run(script, out_dir, tmp_path)
