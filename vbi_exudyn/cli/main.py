@@ -46,14 +46,14 @@ from importlib import metadata
 
 from bridge_fem.errors import FEModelError
 from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt
-from vbi_exudyn.cli import check, compare, modal, report, run, sweep, vehicle
+from vbi_exudyn.cli import check, compare, export, modal, report, run, sweep, vehicle
 from vbi_exudyn.cli._warnings import deferred_warnings, release_warnings
 from vbi_exudyn.errors import InputError, SolverError
 
 __all__ = ["INTERRUPTED", "build_parser", "main"]
 
 #: the sub-command modules, in the order of ``vbi --help``
-_COMMANDS = (modal, run, report, compare, vehicle, sweep, check)
+_COMMANDS = (modal, run, report, export, compare, vehicle, sweep, check)
 
 
 def _version() -> str:
