@@ -26,6 +26,7 @@ import pytest
 from scenario_texts import sprung_mass_on_beam
 
 from vbi_exudyn.cli import main
+from vbi_exudyn.results.dataset import VARIABLES
 from vbi_exudyn.studies.sweep import load_sweep, run_sweep
 
 #: a sprung mass over the 25 m beam: about a second per case (long enough to be killed in)
@@ -99,8 +100,10 @@ def _held_case(client):
 
 
 def _histories(path: Path) -> dict:
+    """Every array of the result file as stored (the field datasets; the netCDF
+    coordinate datasets of labels are not results)."""
     with h5py.File(path, "r") as h5:
-        return {name: h5[name][()] for name in h5}
+        return {name: h5[name][()] for name in VARIABLES if name in h5}
 
 
 @pytest.mark.slow  # about 20 s: three Dask processes, two sweeps
