@@ -6,8 +6,11 @@ Sub-commands (one module each in :mod:`vbi_exudyn.cli`)
 ``vbi run``      run a scenario file: results.h5, summary.json and fig3.png in --out DIR;
                  ``--fig4`` adds fig4.png (the deformed bridge at six instants, the
                  paper's Fig. 4), ``--vtk`` adds fig4.png, bridge.vtu and the
-                 deformed-shape series bridge_deformed.pvd.
-``vbi compare``  run a scenario with both solvers: overlay figure and table of differences.
+                 deformed-shape series bridge_deformed.pvd (its frames in
+                 bridge_deformed/).
+``vbi export``   chosen time histories of a results.h5 as CSV with units in the header.
+``vbi compare``  run a scenario with both solvers: both results, overlay figure and table
+                 of differences.
 ``vbi vehicle``  eigen-analysis of a library vehicle with wheelsets held on rigid rails.
 ``vbi report``   print the check table (running safety, comfort, bridge) of a run's
                  results.h5 (:mod:`vbi_exudyn.results.checks`).
