@@ -102,6 +102,12 @@ def _group(model: FEModel, group: ElementGroup | str, kind: str) -> ElementGroup
     return group
 
 
+def _line_group(model: FEModel, group: ElementGroup | str) -> ElementGroup:
+    """A truss group, or else a beam group (shells are refused as :func:`_group` does)."""
+    found = _find(model, group)
+    return _group(model, found, "truss" if found.kind == "truss" else "beam")
+
+
 def _elements(group: ElementGroup, elements: ArrayLike | None) -> np.ndarray:
     """0-based element indices within the group (None: all)."""
     if elements is None:
@@ -390,8 +396,7 @@ def section_functionals(model: FEModel, group: ElementGroup | str, elements: Arr
     -------
     SectionFunctionals
     """
-    found = _find(model, group)
-    g = _group(model, found, "truss" if found.kind == "truss" else "beam")
+    g = _line_group(model, group)
     idx = _elements(g, elements)
     comps = tuple(str(c) for c in np.atleast_1d(np.asarray(components)))
     if len(comps) != idx.size:
@@ -434,8 +439,7 @@ def element_at(model: FEModel, group: ElementGroup | str, x: float,
     FEModelError
         No beam element of the group spans ``x`` (its X range is named).
     """
-    found = _find(model, group)
-    g = _group(model, found, "truss" if found.kind == "truss" else "beam")
+    g = _line_group(model, group)
     ends = model.nodes[g.connectivity][:, :, :2]               # (n_el, 2, 2) plan x, y
     mid = ends.mean(axis=1)
     distance = np.hypot(mid[:, 0] - x, mid[:, 1] - y)
