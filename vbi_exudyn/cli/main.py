@@ -8,6 +8,10 @@ Sub-commands (one module each in :mod:`vbi_exudyn.cli`)
                  paper's Fig. 4), ``--vtk`` adds fig4.png, bridge.vtu and the
                  deformed-shape series bridge_deformed.pvd (its frames in
                  bridge_deformed/).
+                 With the exudyn solver, ``--render`` shows the run in Exudyn's renderer
+                 and ``--solution-file FILE`` writes Exudyn's solution file.
+``vbi view``     replay an Exudyn solution file of ``vbi run --solution-file`` in Exudyn's
+                 SolutionViewer (or one image with ``--frame``).
 ``vbi export``   chosen time histories of a results.h5 as CSV with units in the header.
 ``vbi compare``  run a scenario with both solvers: both results, overlay figure and table
                  of differences.
@@ -49,14 +53,14 @@ from importlib import metadata
 
 from bridge_fem.errors import FEModelError
 from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt
-from vbi_exudyn.cli import check, compare, export, modal, report, run, sweep, vehicle
+from vbi_exudyn.cli import check, compare, export, modal, report, run, sweep, vehicle, view
 from vbi_exudyn.cli._warnings import deferred_warnings, release_warnings
 from vbi_exudyn.errors import InputError, SolverError
 
 __all__ = ["INTERRUPTED", "build_parser", "main"]
 
 #: the sub-command modules, in the order of ``vbi --help``
-_COMMANDS = (modal, run, report, export, compare, vehicle, sweep, check)
+_COMMANDS = (modal, run, view, report, export, compare, vehicle, sweep, check)
 
 
 def _version() -> str:

@@ -3,6 +3,11 @@
 At the end it prints the check table (:func:`vbi_exudyn.studies.outputs.summary_lines`;
 the same table as ``vbi report DIR``) unless ``--quiet``.
 
+``--render`` shows the run in Exudyn's renderer (solver exudyn; needs a display) and
+``--solution-file FILE`` writes Exudyn's solution file for
+``exudyn.interactive.SolutionViewer`` (``vbi view SCENARIO FILE`` opens it); both are
+checked before any work.
+
 ``--fig4`` adds fig4.png (the deformed bridge at six instants, the paper's Fig. 4);
 ``--vtk`` adds fig4.png, bridge.vtu and the deformed-shape series bridge_deformed.pvd.
 These are opt-in: the default output set (:data:`vbi_exudyn.studies.outputs.RUN_FILES`)
@@ -19,7 +24,9 @@ it unless ``--quiet``). Ctrl-C: ``vbi_exudyn.cli.main`` (exit 130, no summary.js
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -31,7 +38,7 @@ from vbi_exudyn.cli._warnings import release_warnings
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.results.result import SimulationResult
-from vbi_exudyn.solvers import METHODS
+from vbi_exudyn.solvers import METHODS, solve
 from vbi_exudyn.studies.build import build_problem
 from vbi_exudyn.studies.outputs import (
     contact_warnings,
@@ -43,7 +50,8 @@ from vbi_exudyn.studies.outputs import (
 from vbi_exudyn.studies.run import solve_scenario
 from vbi_exudyn.viz.deformed import write_deformed_series, write_fig4
 
-__all__ = ["DEFAULT_VTK_STEP", "MAX_VTK_FRAMES", "INVALID", "add_parser", "command"]
+__all__ = ["DEFAULT_VTK_STEP", "MAX_VTK_FRAMES", "INVALID", "add_parser", "command",
+           "exudyn_extras"]
 
 #: default spacing of the --vtk frames [s] (20 frames per second of simulated time)
 DEFAULT_VTK_STEP = 0.05
@@ -70,6 +78,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                           "bridge_deformed.pvd (ParaView: Warp By Vector 'displacement')")
     run.add_argument("--vtk-step", type=float, default=None, metavar="SECONDS",
                      help=f"spacing of the --vtk frames [s] (default {DEFAULT_VTK_STEP:g})")
+    run.add_argument("--render", action="store_true",
+                     help="show the run in Exudyn's renderer (solver exudyn; needs a "
+                          "display; press space to start, close the window at the end)")
+    run.add_argument("--solution-file", default=None, metavar="FILE",
+                     help="write Exudyn's solution file (solver exudyn) for "
+                          "exudyn.interactive.SolutionViewer: 'vbi view SCENARIO FILE'")
+    run.add_argument("--solution-period", type=float, default=None, metavar="SECONDS",
+                     help="time between the solution file's rows [s] (default 0.01)")
     run.set_defaults(func=command)
 
 
@@ -94,6 +110,36 @@ def _check_vtk_frames(problem: VBIProblem, vtk_step: float) -> None:
         raise InputError(f"--vtk-step {vtk_step:g}: gives {frames:.3g} frames over the "
                          f"{duration:g} s run; at most {MAX_VTK_FRAMES} (give --vtk-step >= "
                          f"{duration / (MAX_VTK_FRAMES - 1):.3g})")
+
+
+def exudyn_extras(args: argparse.Namespace, solver: str) -> dict[str, object]:
+    """The Exudyn options of ``--render``, ``--solution-file`` and ``--solution-period``,
+    checked (InputError before any work): the solver must be exudyn, ``--render`` needs
+    a display, the solution file a writable folder."""
+    extras: dict[str, object] = {}
+    if args.solution_period is not None:
+        if args.solution_file is None:
+            raise InputError("--solution-period: only with --solution-file")
+        if not (math.isfinite(args.solution_period) and args.solution_period > 0):
+            raise InputError(f"--solution-period: must be a positive number of seconds, "
+                             f"got {args.solution_period:g}")
+        extras["solution_period"] = float(args.solution_period)
+    if args.solution_file is not None:
+        path = Path(args.solution_file)
+        if path.is_dir():
+            raise InputError(f"--solution-file: {path} is a folder; give a file name")
+        check_output_dir(path.parent if str(path.parent) else Path("."), "--solution-file")
+        extras["solution_file"] = str(path)
+    if args.render:
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise InputError("--render: no display (DISPLAY is not set); write "
+                             "--solution-file and open it with 'vbi view' where there is one")
+        extras["render"] = True
+    if extras and solver != "exudyn":
+        flag = "--render" if args.render else "--solution-file"
+        raise InputError(f"{flag}: needs the exudyn solver (this run uses {solver!r}; "
+                         f"add --solver exudyn)")
+    return extras
 
 
 def _write_deformed_outputs(out_dir: Path, problem: VBIProblem, result: SimulationResult,
@@ -121,6 +167,7 @@ def command(args: argparse.Namespace) -> int:
     vtk_step = _vtk_step(args)
     scenario = read_scenario(args.scenario)
     solver = args.solver or scenario.solver
+    extras = exudyn_extras(args, solver)
     out_dir = Path(args.out) if args.out else Path("results") / scenario.name
     check_output_dir(out_dir, "--out")
     problem = build_problem(scenario)
@@ -135,7 +182,12 @@ def command(args: argparse.Namespace) -> int:
         print(f"{scenario.name}: {problem.n_vehicles} vehicle(s), {problem.bridge.n_modes} "
               f"modes ({problem.bridge.truncation.rule}), {problem.n_steps} steps of "
               f"{problem.dt:g} s, solver {solver}", flush=True)
-    result = solve_scenario(scenario, problem, solver, progress=not args.quiet)
+    if extras:
+        options = dataclasses.replace(scenario.solver_options("exudyn"), **extras)
+        result = solve(problem, "exudyn", progress=not (args.quiet or args.render),
+                       options=options)
+    else:
+        result = solve_scenario(scenario, problem, solver, progress=not args.quiet)
     raise_if_interrupted()  # a solver that swallowed Ctrl-C: write nothing
 
     def extra(folder: Path) -> list[Path]:
@@ -147,6 +199,9 @@ def command(args: argparse.Namespace) -> int:
     summary = write_run_outputs(out_dir, scenario, result, extra=extra)
     if not args.quiet:
         print(f"wrote {out_dir / 'results.h5'}, summary.json, fig3.png")
+        if "solution_file" in extras:
+            print(f"wrote {extras['solution_file']} (view: vbi view {args.scenario} "
+                  f"{extras['solution_file']})")
         for line in contact_warnings(result):
             print(line, file=sys.stderr)
         print("\n".join(summary_lines(summary) + member_lines(summary)))

@@ -6,7 +6,10 @@ contact rows and offsets of :class:`~vbi_exudyn.track.layout.ContactLayout` to t
 contact objects. Vehicles are built by the builder registered for their model class
 (:data:`VEHICLE_BUILDERS`); ``vehicle_model="linear"`` builds any model from its linear
 matrices. The model is public so that users can add sensors, graphics or a solution file
-to ``model.mbs`` before running (:meth:`ExudynSolver.build`).
+to ``model.mbs`` before running (:func:`~vbi_exudyn.solvers.exudyn.build_exudyn_model`).
+
+Every node, object, marker and load has a name (:data:`ITEM_NAMES` lists the patterns;
+vehicles and axles count from 1), e.g. ``mbs.GetObjectNumber("vehicle2_carbody")``.
 """
 from __future__ import annotations
 
@@ -21,6 +24,7 @@ from exudyn import itemInterface as ei
 from vbi_exudyn.errors import InputError, SolverError
 from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.solvers.common import VehicleBlocks, static_start, vehicle_blocks
+from vbi_exudyn.solvers.exudyn.graphics import DeckGraphics, body_graphics
 from vbi_exudyn.solvers.exudyn.options import ExudynOptions
 from vbi_exudyn.vehicles.dofs import BODY_KEYS, body_dof_indices
 from vbi_exudyn.vehicles.models import RigidBodyVehicle, SprungMass, VehicleModel
@@ -30,7 +34,22 @@ from vbi_exudyn.vehicles.springs import (
     spring_dampers,
 )
 
-__all__ = ["ExudynModel", "ContactState", "VEHICLE_BUILDERS", "REACTION_SIGN"]
+__all__ = ["ExudynModel", "ContactState", "VEHICLE_BUILDERS", "REACTION_SIGN", "ITEM_NAMES"]
+
+#: Names of the model's items (``j``: vehicle 1.., ``a``: axle 1.., ``key``: a body key
+#: of :data:`~vbi_exudyn.vehicles.dofs.BODY_KEYS`; markers and loads are named after
+#: the item they serve, with a suffix).
+ITEM_NAMES = {
+    "bridge modal coordinates (node)": "bridge_modes",
+    "bridge modal body (object)": "bridge",
+    "train motion along the track (node, object)": "train_motion",
+    "rigid body of a 31-DOF vehicle (node, object)": "vehicle{j}_{key}",
+    "suspension spring-damper": "vehicle{j}_{key_a}_{key_b}_spring{n}",
+    "sprung mass / its contact point (node)": "vehicle{j}_sprung_mass / vehicle{j}_contact_point",
+    "linear vehicle (node, object)": "vehicle{j}_linear",
+    "contact constraint to the ground / to the bridge": "vehicle{j}_axle{a}_ground / "
+                                                        "vehicle{j}_axle{a}_bridge",
+}
 
 #: Node coordinate of NodeRigidBodyRxyz (x, y, z, rx, ry, rz) for each vehicle DOF name.
 _NODE_COORD = {"y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
@@ -146,10 +165,48 @@ class ExudynModel:
     # ---------------------------------------------------------------- building
     def _build_ground(self) -> None:
         ei, mbs = self.ei, self.mbs
-        node = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
-        self.ground_coordinate = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node,
-                                                                       coordinate=0))
-        self.ground_coordinates = mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=node))
+        node = mbs.AddNode(ei.NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0],
+                                              name="ground"))
+        self.ground_coordinate = mbs.AddMarker(ei.MarkerNodeCoordinate(
+            nodeNumber=node, coordinate=0, name="ground_coordinate"))
+        self.ground_coordinates = mbs.AddMarker(ei.MarkerNodeCoordinates(
+            nodeNumber=node, name="ground_coordinates"))
+        self._build_train_motion()
+
+    def _build_train_motion(self) -> None:
+        """The train's travel along the track: one coordinate ``train_motion`` held at
+        ``x(t) − x(0)`` of the first axle (its constraint's offset, sent each step), to
+        which the x coordinate of every rigid body is tied (:meth:`_tie_to_train`).
+
+        The vehicles are thus drawn and sensed in the ground frame, while their equations
+        stay those of the frame moving with the train (DESIGN.md): every body of the
+        train has the same prescribed x motion at constant speed, so the spring–damper
+        forces (relative positions and velocities) and the contact rows (y, z, roll of
+        the wheelsets) do not change.
+        """
+        ei, mbs = self.ei, self.mbs
+        speed = float(self.problem.speed)
+        self.train_node = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0],
+                                                initialCoordinates=[0.0],
+                                                initialVelocities=[speed], name="train_motion"))
+        mbs.AddObject(ei.ObjectMass1D(mass=1.0, nodeNumber=self.train_node,
+                                      name="train_motion",
+                                      visualization=ei.VObjectMass1D(show=False)))
+        self.train_coordinate = mbs.AddMarker(ei.MarkerNodeCoordinate(
+            nodeNumber=self.train_node, coordinate=0, name="train_motion_coordinate"))
+        self.train_constraint = mbs.AddObject(ei.ObjectConnectorCoordinate(
+            markerNumbers=[self.ground_coordinate, self.train_coordinate], offset=0.0,
+            name="train_motion_prescribed"))
+        self._last_travel = 0.0
+
+    def _tie_to_train(self, node: int, name: str) -> None:
+        """Tie the x coordinate of ``node`` to the train's travel (same displacement)."""
+        ei, mbs = self.ei, self.mbs
+        marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=0,
+                                                       name=f"{name}_x"))
+        mbs.AddObject(ei.ObjectConnectorCoordinate(
+            markerNumbers=[self.train_coordinate, marker], offset=0.0, name=f"{name}_travel",
+            visualization=ei.VObjectConnectorCoordinate(show=False)))
 
     def _build_bridge(self) -> None:
         exu, ei, mbs = self.exu, self.ei, self.mbs
@@ -166,12 +223,17 @@ class ExudynModel:
         zeros = np.zeros(n)
         self.bridge_node = mbs.AddNode(ei.NodeGenericODE2(
             referenceCoordinates=zeros, initialCoordinates=zeros, initialCoordinates_t=zeros,
-            numberOfODE2Coordinates=n))
+            numberOfODE2Coordinates=n, name="bridge_modes"))
+        self.deck_graphics = DeckGraphics(self.problem, self.bridge_node,
+                                          self.options.deformation_scale)
         self.bridge_object = mbs.AddObject(ei.ObjectGenericODE2(
             nodeNumbers=[self.bridge_node], massMatrix=sparse_diag(np.ones(n)),
             stiffnessMatrix=sparse_diag(b.omega ** 2),
-            dampingMatrix=sparse_diag(2.0 * b.zeta * b.omega), forceVector=zeros))
-        self.bridge_marker = mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=self.bridge_node))
+            dampingMatrix=sparse_diag(2.0 * b.zeta * b.omega), forceVector=zeros,
+            name="bridge", visualization=ei.VObjectGenericODE2(
+                graphicsDataUserFunction=self.deck_graphics)))
+        self.bridge_marker = mbs.AddMarker(ei.MarkerNodeCoordinates(
+            nodeNumber=self.bridge_node, name="bridge_modes_coordinates"))
         self.bridge_force_active = (bool(np.any(self.blocks.axle_loads))
                                     or self.problem.external_loads.bridge_modal_force
                                     is not None)
@@ -181,68 +243,98 @@ class ExudynModel:
         """The ground and the bridge constraint objects of one contact group."""
         ei, mbs = self.ei, self.mbs
         k = X1.shape[0]
-        marker = mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=node))
+        name = f"vehicle{j + 1}_axle{a + 1}"
+        marker = mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=node,
+                                                        name=f"{name}_contact"))
         X1 = np.ascontiguousarray(X1, dtype=float)
         offset = X1 @ np.asarray(q_ref, dtype=float)
         ground = mbs.AddObject(ei.ObjectConnectorCoordinateVector(
             markerNumbers=[self.ground_coordinates, marker], scalingMarker0=np.zeros((0, 0)),
-            scalingMarker1=X1, offset=offset, velocityLevel=False, activeConnector=True))
+            scalingMarker1=X1, offset=offset, velocityLevel=False, activeConnector=True,
+            name=f"{name}_ground"))
         bridge = mbs.AddObject(ei.ObjectConnectorCoordinateVector(
             markerNumbers=[self.bridge_marker, marker],
             scalingMarker0=np.zeros((k, self.n_modes)), scalingMarker1=X1, offset=offset,
-            velocityLevel=False, activeConnector=False))
+            velocityLevel=False, activeConnector=False, name=f"{name}_bridge"))
         self._contacts.append(_Contact(ground, bridge, j, a, offset))
 
-    def _fix_coordinate(self, node: int, coordinate: int) -> None:
+    def _fix_coordinate(self, node: int, coordinate: int, name: str) -> None:
         """Hold one node coordinate at zero displacement (a 1-equation constraint)."""
         ei, mbs = self.ei, self.mbs
-        marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate))
+        marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=coordinate,
+                                                       name=f"{name}_coordinate{coordinate}"))
         mbs.AddObject(ei.ObjectConnectorCoordinate(
-            markerNumbers=[self.ground_coordinate, marker], offset=0.0))
+            markerNumbers=[self.ground_coordinate, marker], offset=0.0,
+            name=f"{name}_fixed{coordinate}",
+            visualization=ei.VObjectConnectorCoordinate(show=False)))
 
-    def _add_coordinate_loads(self, dof_map) -> None:
+    def _add_coordinate_loads(self, j: int, dof_map: list[tuple[int, int]]) -> None:
         """One ``LoadCoordinate`` per vehicle DOF for the external vehicle loads."""
         if self.problem.external_loads.vehicle_force is None:
             return
         ei, mbs = self.ei, self.mbs
         loads = []
         for d, (node, coord) in enumerate(dof_map):
-            marker = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=node, coordinate=coord))
-            loads.append((mbs.AddLoad(ei.LoadCoordinate(markerNumber=marker, load=0.0)), d))
+            marker = mbs.AddMarker(ei.MarkerNodeCoordinate(
+                nodeNumber=node, coordinate=coord, name=f"vehicle{j + 1}_dof{d + 1}"))
+            loads.append((mbs.AddLoad(ei.LoadCoordinate(
+                markerNumber=marker, load=0.0, name=f"vehicle{j + 1}_dof{d + 1}_load")), d))
         self._coordinate_loads.append(loads)
+
+    def _vehicle_placement(self, j: int, vehicle: Any) -> np.ndarray:
+        """Where vehicle j's frame lies in the ground frame at t = 0 [m]: x such that
+        each wheelset's centre is above its contact point ``layout.positions(0)``, y the
+        loaded track's centre line, z its rail level. Only the drawing and the sensed
+        positions depend on it (the contact offsets contain the reference positions)."""
+        axle_x = np.asarray(vehicle.axle_x, dtype=float)
+        x_contact = self.layout.positions(0.0)[j, :axle_x.size]
+        x = x_contact - axle_x
+        if np.ptp(x) > 1e-9 * max(1.0, float(np.max(np.abs(x)))):
+            raise SolverError(f"vehicle {j + 1}: axle positions of the layout "
+                              f"{x_contact.tolist()} do not match the vehicle's axle_x "
+                              f"{axle_x.tolist()}")
+        track = self.problem.track
+        return np.array([float(x[0]), 0.5 * (track.left.y + track.right.y),
+                         0.5 * (track.left.z + track.right.z)])
 
     def _build_rigid_vehicle(self, j: int, model: RigidBodyVehicle) -> None:
         """Seven rigid bodies and the Cartesian spring–dampers of the spring list."""
         ei, mbs = self.ei, self.mbs
         vehicle = model.parameters
         g = self.problem.gravity
-        shift = np.array([-float(self.problem.train.vehicle_offsets[j]), 0.0, 0.0])
+        speed = float(self.problem.speed)
+        shift = self._vehicle_placement(j, vehicle)
         positions = body_reference_positions(vehicle)
         props = body_mass_properties(vehicle)
         u0, ud0 = self.static_u[j], self.static_u_dot[j]
         nodes, bodies = {}, {}
         for key in BODY_KEYS:
+            name = f"vehicle{j + 1}_{key}"
             mass, inertia = props[key]
             ref = positions[key] + shift
             init, init_t = np.zeros(6), np.zeros(6)
+            init_t[0] = speed                 # travelling with the train (_tie_to_train)
             for dof, i in body_dof_indices(key).items():
                 init[_NODE_COORD[dof]] = u0[i]
                 init_t[_NODE_COORD[dof]] = ud0[i]
             node = mbs.AddNode(ei.NodeRigidBodyRxyz(
                 referenceCoordinates=[ref[0], ref[1], ref[2], 0.0, 0.0, 0.0],
-                initialCoordinates=list(init), initialVelocities=list(init_t)))
+                initialCoordinates=list(init), initialVelocities=list(init_t), name=name))
             body = mbs.AddObject(ei.ObjectRigidBody(
                 mass=float(mass), inertia=[float(inertia[0]), float(inertia[1]),
                                            float(inertia[2]), 0.0, 0.0, 0.0],
-                nodeNumber=node))
+                nodeNumber=node, name=name, visualization=ei.VObjectRigidBody(
+                    graphicsData=body_graphics(vehicle, key))))
             nodes[key], bodies[key] = node, body
             mbs.AddLoad(ei.LoadMassProportional(
-                markerNumber=mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=body)),
-                loadVector=[0.0, 0.0, -g]))
-            # frame moving with the train: no longitudinal motion; no wheelset spin
-            self._fix_coordinate(node, 0)
+                markerNumber=mbs.AddMarker(ei.MarkerBodyMass(bodyNumber=body,
+                                                             name=f"{name}_mass")),
+                loadVector=[0.0, 0.0, -g], name=f"{name}_gravity"))
+            # the equations of the frame moving with the train: every body's x follows
+            # the train's travel (no longitudinal dynamics); no wheelset spin
+            self._tie_to_train(node, name)
             if key.startswith("wheelset"):
-                self._fix_coordinate(node, 4)
+                self._fix_coordinate(node, 4, name)
         dof_map = [(nodes[key], _NODE_COORD[dof]) for key in BODY_KEYS
                    for dof in body_dof_indices(key)]
         self._vehicle_nodes.append(dof_map)
@@ -255,14 +347,20 @@ class ExudynModel:
             axis = "xyz".index(s.axis)
             k3[axis] += s.stiffness
             c3[axis] += s.damping
+        counts: dict[tuple[str, str], int] = {}
         for (a, b, pa, pb), (k3, c3) in groups.items():
+            n = counts[a, b] = counts.get((a, b), 0) + 1
+            name = f"vehicle{j + 1}_{a}_{b}_spring{n}"
             ma = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=bodies[a],
-                                                     localPosition=list(pa)))
+                                                     localPosition=list(pa),
+                                                     name=f"{name}_point_a"))
             mb = mbs.AddMarker(ei.MarkerBodyPosition(bodyNumber=bodies[b],
-                                                     localPosition=list(pb)))
+                                                     localPosition=list(pb),
+                                                     name=f"{name}_point_b"))
             mbs.AddObject(ei.ObjectConnectorCartesianSpringDamper(
                 markerNumbers=[ma, mb], stiffness=list(k3), damping=list(c3),
-                offset=[0.0, 0.0, 0.0]))
+                offset=[0.0, 0.0, 0.0], name=name,
+                visualization=ei.VObjectConnectorCartesianSpringDamper(show=False)))
         # contacts on the wheelset node coordinates (x, y, z, rx, ry, rz)
         b0 = vehicle.half_contact_spacing
         X1 = np.zeros((3, 6))
@@ -274,7 +372,7 @@ class ExudynModel:
             key = f"wheelset{axle + 1}"
             ref = positions[key] + shift
             self._add_contact(j, axle, nodes[key], X1, np.array([*ref, 0.0, 0.0, 0.0]))
-        self._add_coordinate_loads(dof_map)
+        self._add_coordinate_loads(j, dof_map)
 
     def _build_linear_vehicle(self, j: int, model: VehicleModel) -> None:
         """Any vehicle model as one ObjectGenericODE2 with its linear M, C, K."""
@@ -287,14 +385,15 @@ class ExudynModel:
             return mc
 
         n = blocks.n_dof
+        name = f"vehicle{j + 1}_linear"
         node = mbs.AddNode(ei.NodeGenericODE2(
             referenceCoordinates=np.zeros(n), initialCoordinates=self.static_u[j],
-            initialCoordinates_t=self.static_u_dot[j], numberOfODE2Coordinates=n))
+            initialCoordinates_t=self.static_u_dot[j], numberOfODE2Coordinates=n, name=name))
         F = blocks.F[j]
         obj = mbs.AddObject(ei.ObjectGenericODE2(
             nodeNumbers=[node], massMatrix=dense(blocks.M[j]),
             stiffnessMatrix=dense(blocks.K[j]), dampingMatrix=dense(blocks.C[j]),
-            forceVector=F))
+            forceVector=F, name=name, visualization=ei.VObjectGenericODE2(show=False)))
         self._vehicle_nodes.append([(node, d) for d in range(n)])
         self._linear_objects.append((obj, F))
         W = blocks.W[j]
@@ -307,25 +406,35 @@ class ExudynModel:
         vehicle = model.parameters
         g = self.problem.gravity
         u0, ud0 = self.static_u[j], self.static_u_dot[j]
+        name = f"vehicle{j + 1}"
+        hidden = ei.VObjectMass1D(show=False)
         sprung = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[u0[0]],
-                                       initialVelocities=[ud0[0]]))
-        mbs.AddObject(ei.ObjectMass1D(mass=vehicle.sprung_mass, nodeNumber=sprung))
+                                       initialVelocities=[ud0[0]], name=f"{name}_sprung_mass"))
+        mbs.AddObject(ei.ObjectMass1D(mass=vehicle.sprung_mass, nodeNumber=sprung,
+                                      name=f"{name}_sprung_mass", visualization=hidden))
         contact = mbs.AddNode(ei.Node1D(referenceCoordinates=[0.0], initialCoordinates=[u0[1]],
-                                        initialVelocities=[ud0[1]]))
+                                        initialVelocities=[ud0[1]],
+                                        name=f"{name}_contact_point"))
         if vehicle.unsprung_mass > 0.0:
-            mbs.AddObject(ei.ObjectMass1D(mass=vehicle.unsprung_mass, nodeNumber=contact))
-        ms = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=sprung, coordinate=0))
-        mc = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=contact, coordinate=0))
+            mbs.AddObject(ei.ObjectMass1D(mass=vehicle.unsprung_mass, nodeNumber=contact,
+                                          name=f"{name}_contact_point", visualization=hidden))
+        ms = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=sprung, coordinate=0,
+                                                   name=f"{name}_sprung_mass_z"))
+        mc = mbs.AddMarker(ei.MarkerNodeCoordinate(nodeNumber=contact, coordinate=0,
+                                                   name=f"{name}_contact_point_z"))
         mbs.AddObject(ei.ObjectConnectorCoordinateSpringDamper(
             markerNumbers=[mc, ms], stiffness=vehicle.stiffness, damping=vehicle.damping,
-            offset=0.0))
-        mbs.AddLoad(ei.LoadCoordinate(markerNumber=ms, load=-vehicle.sprung_mass * g))
+            offset=0.0, name=f"{name}_spring",
+            visualization=ei.VObjectConnectorCoordinateSpringDamper(show=False)))
+        mbs.AddLoad(ei.LoadCoordinate(markerNumber=ms, load=-vehicle.sprung_mass * g,
+                                      name=f"{name}_sprung_mass_gravity"))
         if vehicle.unsprung_mass > 0.0:
-            mbs.AddLoad(ei.LoadCoordinate(markerNumber=mc, load=-vehicle.unsprung_mass * g))
+            mbs.AddLoad(ei.LoadCoordinate(markerNumber=mc, load=-vehicle.unsprung_mass * g,
+                                          name=f"{name}_contact_point_gravity"))
         dof_map = [(sprung, 0), (contact, 0)]
         self._vehicle_nodes.append(dof_map)
         self._add_contact(j, 0, contact, np.array([[1.0]]), np.zeros(1))
-        self._add_coordinate_loads(dof_map[:vehicle.n_dof])
+        self._add_coordinate_loads(j, dof_map[:vehicle.n_dof])
 
     # --------------------------------------------------------------- indexing
     def _index_state(self) -> None:
@@ -442,6 +551,10 @@ class ExudynModel:
     def update_contacts(self, t: float) -> ContactState:
         """Send the contact data of time t [s] to Exudyn; return it."""
         state = self.contact_state(t)
+        travel = self.problem.speed * t          # x_first(t) - x_first(0), constant speed
+        if travel != self._last_travel:
+            self.mbs.SetObjectParameter(self.train_constraint, "offset", float(travel))
+            self._last_travel = travel
         if not self._contacts:
             return state
         set_param = self.mbs.SetObjectParameter

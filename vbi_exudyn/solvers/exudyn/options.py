@@ -43,6 +43,19 @@ class ExudynOptions(SolverOptions):
         Exudyn worker threads (``parallel.numberOfThreads``), >= 1.
     display_timers : bool
         Print Exudyn's computation-time breakdown after the run (benchmarks).
+    deformation_scale : float
+        Scale of the drawn bridge deformation [-], > 0 (graphics only: renderer,
+        SolutionViewer, :func:`~vbi_exudyn.solvers.exudyn.graphics.render_frame`).
+    solution_file : str or None
+        Write Exudyn's solution file (coordinates of every node, text format, for
+        ``exudyn.utilities.LoadSolutionFile`` and ``exudyn.interactive.SolutionViewer``)
+        to this path; None (default): no file. ``vbi run --solution-file``.
+    solution_period : float or None
+        Time between the rows of the solution file [s], > 0; default (None) the larger
+        of 10 ms and the time step.
+    render : bool
+        Show the run in Exudyn's renderer while it integrates (needs a display) and
+        wait for the window to be closed at the end. ``vbi run --render``.
     """
 
     spectral_radius: float = 0.9
@@ -51,6 +64,10 @@ class ExudynOptions(SolverOptions):
     vehicle_model: str = "rigid_body"
     threads: int = 1
     display_timers: bool = False
+    deformation_scale: float = 200.0
+    solution_file: str | None = None
+    solution_period: float | None = None
+    render: bool = False
 
     def __post_init__(self) -> None:
         radius = check_number(self.spectral_radius, "nonnegative", "spectral_radius")
@@ -64,5 +81,15 @@ class ExudynOptions(SolverOptions):
                 self.residual_force_scale, "positive", "residual_force_scale"))
         check_choice(self.vehicle_model, VEHICLE_MODELS, "vehicle_model")
         object.__setattr__(self, "threads", check_integer(self.threads, "threads", 1))
-        if not isinstance(self.display_timers, bool):
-            check_choice(self.display_timers, (True, False), "display_timers")
+        for flag in ("display_timers", "render"):
+            if not isinstance(getattr(self, flag), bool):
+                check_choice(getattr(self, flag), (True, False), flag)
+        object.__setattr__(self, "deformation_scale", check_number(
+            self.deformation_scale, "positive", "deformation_scale"))
+        if self.solution_file is not None and (not isinstance(self.solution_file, str)
+                                               or not self.solution_file):
+            raise InputError(f"solution_file: must be a file path, got "
+                             f"{self.solution_file!r}")
+        if self.solution_period is not None:
+            object.__setattr__(self, "solution_period", check_number(
+                self.solution_period, "positive", "solution_period"))

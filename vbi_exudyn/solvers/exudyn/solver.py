@@ -14,11 +14,16 @@ matrices with ``vehicle_model='linear'``.)
 * **31-DOF vehicles** (``RigidBodyVehicle``): the seven bodies of each vehicle are Exudyn
   rigid bodies (``NodeRigidBodyRxyz`` + ``ObjectRigidBody``; masses and principal inertias
   from :func:`~vbi_exudyn.vehicles.body_mass_properties`, centres of mass at
-  :func:`~vbi_exudyn.vehicles.body_reference_positions`). The vehicle lives in a frame
-  moving with the train (Galilean, DESIGN.md): every body's x coordinate and every
-  wheelset's pitch are held at zero by ``ObjectConnectorCoordinate`` constraints, so the
-  free coordinates are exactly the 31 DOF (the Tait–Bryan x-y-z angles are roll, pitch and
-  yaw). The suspension is one ``ObjectConnectorCartesianSpringDamper`` per pair of
+  :func:`~vbi_exudyn.vehicles.body_reference_positions`, placed in the ground frame
+  above the contact points at t = 0). The equations are those of the frame moving with
+  the train (Galilean, DESIGN.md): every body's x coordinate is tied by an
+  ``ObjectConnectorCoordinate`` to one coordinate ``train_motion`` whose position is
+  prescribed as the train's travel ``v t`` (one offset sent per step), and every
+  wheelset's pitch is held at zero, so the free coordinates are exactly the 31 DOF (the
+  Tait–Bryan x-y-z angles are roll, pitch and yaw) while the bodies cross the bridge in
+  the ground frame — in the renderer, the solution file and any sensor. A common
+  prescribed x motion at constant speed changes neither the spring–damper forces nor
+  the contact rows. The suspension is one ``ObjectConnectorCartesianSpringDamper`` per pair of
   attachment points of :func:`~vbi_exudyn.vehicles.spring_dampers` — the x, y, z entries of
   the list that share the same two points give the diagonal stiffness and damping of one
   Cartesian element — between ``MarkerBodyPosition`` markers at the real attachment
@@ -102,8 +107,10 @@ Exudyn pitfalls avoided (exudyn 1.13.6; DESIGN.md "Exudyn model")
 * Index-2 (velocity-level) constraints miss the motion of the rows along the bridge and
   the trapezoidal rule is wrong for moving weights: index 3, generalized-α.
 * Exudyn's defaults write ``coordinatesSolution.txt`` and use a dense solver: solution,
-  sensor and restart files are switched off (no file is written) and the sparse solver is
-  chosen. No graphics module is imported.
+  sensor and restart files are switched off (no file is written unless
+  ``ExudynOptions.solution_file``) and the sparse solver is chosen. The graphics
+  (:mod:`vbi_exudyn.solvers.exudyn.graphics`) are data for the renderer; nothing is drawn
+  unless a renderer runs.
 * Adaptive step reduction would change the output times silently: it is off; a failed
   Newton iteration raises :class:`~vbi_exudyn.errors.SolverError`.
 * Initial accelerations are not computed by Exudyn (``computeInitialAccelerations =
@@ -135,6 +142,7 @@ breakdown with ``display_timers=True``).
 from __future__ import annotations
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -150,10 +158,12 @@ from vbi_exudyn.solvers.common import (
     modal_point_rows,
     progress_bar,
 )
+from vbi_exudyn.solvers.exudyn.graphics import configure_scene
 from vbi_exudyn.solvers.exudyn.model import REACTION_SIGN, ContactState, ExudynModel
 from vbi_exudyn.solvers.exudyn.options import ExudynOptions
 
-__all__ = ["ExudynSolver"]
+__all__ = ["ExudynSolver", "ExudynSimulation", "ContactUpdater", "build_exudyn_model",
+           "write_solution_file"]
 
 #: Updates of the progress bar every this many steps.
 _PROGRESS_EVERY = 50
@@ -189,10 +199,44 @@ def _simulation_settings(model: ExudynModel, options: ExudynOptions) -> object:
     s.solution.file.writeInitialValues = False
     s.solution.sensors.active = False
     s.solution.restart.write = False
+    if options.solution_file is not None:
+        period = (max(0.01, problem.dt) if options.solution_period is None
+                  else options.solution_period)
+        write_solution_file(s, options.solution_file, period, problem.dt)
     s.show.computationTime = bool(options.display_timers)
     s.show.statistics = bool(options.display_timers)
     s.parallel.numberOfThreads = int(options.threads)
     return s
+
+
+def write_solution_file(settings: object, path: str, period: float, dt: float) -> None:
+    """Switch on Exudyn's solution file in ``settings``: text format, the initial state and
+    a row every ``period`` rounded to whole steps (at least one), node coordinates only
+    (what ``exudyn.interactive.SolutionViewer`` needs; no velocities, accelerations or
+    multipliers), written to ``path`` (its folder is created).
+
+    Parameters
+    ----------
+    settings : exudyn.SimulationSettings
+    path : str
+        Solution file.
+    period : float
+        Time between rows [s] (at least one step).
+    dt : float
+        Time step [s].
+    """
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    f = settings.solution.file           # type: ignore[attr-defined]
+    f.write = True
+    f.name = str(path)
+    f.writeInitialValues = True
+    f.writePeriod = max(round(period / dt), 1) * dt
+    f.binary = False
+    f.export.velocities = False
+    f.export.accelerations = False
+    f.export.algebraicCoordinates = False
+    f.export.dataCoordinates = False
+    f.export.ODE1Velocities = False
 
 
 class _Recorder:
@@ -237,6 +281,250 @@ class _Recorder:
             self.drift[k] = float(np.max(np.abs(m.residual(state, self.u[k], self.q[k]))))
 
 
+class ContactUpdater:
+    """The pre-step user function of the model (``mbs.SetPreStepUserFunction``).
+
+    Called by Exudyn before each step with the END time t of the coming step, it
+
+    1. copies the converged state of the previous step into the recorder (the outputs),
+    2. stops the integration (returns False) when that state has diverged
+       (:func:`~vbi_exudyn.solvers.common.divergence`; the reason is kept in
+       :attr:`invalid`),
+    3. sends the contact rows and offsets, the train's travel and the loads of time t
+       (:meth:`ExudynModel.update_contacts`, :meth:`ExudynModel.update_loads`).
+
+    Ctrl-C during the integration sets :attr:`interrupted` and stops it.
+
+    Attributes
+    ----------
+    last_good : int
+        Last output step recorded and found valid (−1 before the first).
+    invalid : list of str
+        Reasons the run is invalid (empty for a good run).
+    interrupted : bool
+    """
+
+    def __init__(self, model: ExudynModel) -> None:
+        self.model = model
+        self.recorder = _Recorder(model)
+        self.point_rows = modal_point_rows(model.problem)
+        self.last_good = -1
+        self.invalid: list[str] = []
+        self.interrupted = False
+        self.bar: object | None = None
+        self._shown = 0
+
+    def start(self) -> None:
+        """Send the contact data and loads of t = 0 (before the static start)."""
+        self.recorder.keep_state(0, self.model.update_contacts(0.0))
+        self.model.update_loads(0.0)
+
+    def check(self, k: int) -> str | None:
+        """Divergence reason of recorded output step k, or None."""
+        rec = self.recorder
+        return divergence(k, k * self.model.problem.dt, rec.lam[k], rec.u[k],
+                          self.point_rows @ rec.q[k], rec.q[k])
+
+    def __call__(self, mbs: object, t: float) -> bool:
+        model, rec = self.model, self.recorder
+        try:
+            k = int(round(t / model.problem.dt))   # Exudyn passes the END time of the step
+            if k > model.problem.n_steps:
+                self.invalid.append(f"stopped: Exudyn asked for t = {t:.6g} s, after the "
+                                    f"problem's last step")
+                return False
+            rec.record(k - 1)
+            reason = self.check(k - 1)
+            if reason is not None:
+                self.invalid.append(reason)
+                return False          # stop: steps 0 .. k-2 are kept
+            self.last_good = k - 1
+            rec.keep_state(k, model.update_contacts(t))
+            model.update_loads(t)
+            if self.bar is not None and k - self._shown >= _PROGRESS_EVERY:
+                self.bar.update(k - self._shown)     # type: ignore[attr-defined]
+                self._shown = k
+            return True
+        except KeyboardInterrupt:     # re-raised after Exudyn has returned
+            self.interrupted = True
+            return False
+
+    def close_bar(self) -> None:
+        """Complete and close the progress bar (if any)."""
+        if self.bar is not None:
+            self.bar.update(max(self.model.problem.n_steps - self._shown, 0))  # type: ignore
+            self.bar.close()                                              # type: ignore
+            self.bar = None
+
+
+class ExudynSimulation:
+    """An Exudyn model of a problem, ready to run: what :func:`build_exudyn_model` returns.
+
+    Add sensors, graphics or a solution file to :attr:`mbs` / :attr:`settings`, then
+    :meth:`run` (which integrates with :attr:`settings` and returns the result), or
+    integrate yourself (``sim.mbs.SolveDynamic(sim.settings,
+    solverType=exudyn.DynamicSolverType.GeneralizedAlpha)``) and call :meth:`result`.
+    The time stepping (start, end, step count, constant step) must stay the problem's:
+    the outputs are recorded at its steps by the :attr:`updater`.
+
+    Attributes
+    ----------
+    model : ExudynModel
+        The built model (item numbers, contact state, index maps).
+    SC, mbs : exudyn.SystemContainer, exudyn.MainSystem
+    settings : exudyn.SimulationSettings
+        The settings of the module docstring (generalized-α, sparse LU, Newton
+        tolerances); with ``ExudynOptions.solution_file`` the solution file is on.
+    updater : ContactUpdater
+        The pre-step user function (already set on ``mbs``).
+    """
+
+    def __init__(self, model: ExudynModel, options: ExudynOptions, timer: PhaseTimer) -> None:
+        self.model, self.options, self._timer = model, options, timer
+        self.SC, self.mbs = model.SC, model.mbs
+        self.problem = model.problem
+        self.updater = ContactUpdater(model)
+        with timer("static_start"):
+            self.updater.start()
+            model.solve_static_start()
+        self.mbs.SetPreStepUserFunction(self.updater)
+        self.settings = _simulation_settings(model, options)
+        configure_scene(self.SC, self.problem)
+        self._solved = False
+
+    def _check_settings(self) -> None:
+        ti = self.settings.timeIntegration          # type: ignore[attr-defined]
+        p = self.problem
+        end = p.n_steps * p.dt
+        if (ti.numberOfSteps != p.n_steps or abs(ti.endTime - end) > 1e-9 * end
+                or ti.startTime != 0.0 or ti.adaptiveStep):
+            raise SolverError(
+                f"settings.timeIntegration: must keep the problem's time stepping "
+                f"(startTime 0, endTime {end:g} s, numberOfSteps {p.n_steps}, adaptiveStep "
+                f"False): the outputs are recorded at its steps; got startTime "
+                f"{ti.startTime:g}, endTime {ti.endTime:g}, numberOfSteps {ti.numberOfSteps}")
+
+    def run(self, progress: bool = False) -> SimulationResult:
+        """Integrate with :attr:`settings` (once) and return the result; ``progress``
+        shows a progress bar. With ``ExudynOptions.render`` the renderer shows the run
+        and the call returns when its window is closed."""
+        if self._solved:
+            raise SolverError("ExudynSimulation.run: already run; build a new model")
+        self._check_settings()
+        model, options, upd = self.model, self.options, self.updater
+        exu = model.exu
+        if options.render:
+            if not self.SC.renderer.Start():
+                raise SolverError("--render: Exudyn's renderer did not start (no display?)")
+            self.mbs.WaitForUserToContinue()
+        upd.bar = progress_bar(progress and not options.render, self.problem.n_steps,
+                               "exudyn")
+        # Exudyn's console messages (e.g. its warning about the memory allocations of the
+        # contact Jacobians, harmless here) would break the progress bar; keep them for timers
+        console = exu.config.printToConsole
+        exu.config.printToConsole = bool(options.display_timers)
+        ok: bool | None = None
+        failure = ""
+        try:
+            with self._timer("integration"):
+                ok = self.mbs.SolveDynamic(self.settings,
+                                           solverType=exu.DynamicSolverType.GeneralizedAlpha,
+                                           storeSolver=True)
+        except Exception as exc:  # Exudyn raises RuntimeError (or its own) on failure
+            if upd.interrupted:
+                raise KeyboardInterrupt from None
+            if upd.last_good < 0 and not upd.invalid:
+                raise SolverError(f"exudyn: time integration failed: {exc}") from exc
+            ok, failure = False, " ".join(str(exc).split())[:200]
+        finally:
+            exu.config.printToConsole = console
+            upd.close_bar()
+            if options.render:
+                self.SC.renderer.DoIdleTasks(0.05)
+                self.SC.WaitForRenderEngineStopFlag()
+                self.SC.renderer.Stop()
+        return self.result(ok, failure)
+
+    def result(self, ok: bool | None = True, failure: str = "") -> SimulationResult:
+        """The result of the integration just done (``ok``: what ``SolveDynamic``
+        returned; ``failure``: the text of an exception it raised)."""
+        upd, rec, model = self.updater, self.updater.recorder, self.model
+        self._solved = True
+        if upd.interrupted:
+            raise KeyboardInterrupt
+        invalid = upd.invalid
+        n_steps, dt = self.problem.n_steps, self.problem.dt
+        if ok is False and not invalid:
+            if upd.last_good < 0:
+                raise SolverError("exudyn: time integration failed (Newton did not converge)")
+            # Newton failed on the step after the last good one: a diverging run
+            t_fail = (upd.last_good + 1) * dt
+            invalid.append(f"diverged: Newton did not converge on the step to t = "
+                           f"{t_fail:.6g} s, step {upd.last_good + 1}"
+                           + (f" ({failure})" if failure else ""))
+        with self._timer("output"):
+            if invalid:
+                n_t = max(upd.last_good, 0) + 1
+            else:
+                rec.record(n_steps)
+                reason = upd.check(n_steps)
+                if reason is not None:
+                    invalid.append(reason)
+                n_t = n_steps if reason is not None else n_steps + 1
+            if model.ae_index.size:
+                # the dynamic solver starts without multipliers: the static contact forces
+                rec.lam[0] = model.static_lam / REACTION_SIGN
+            return self._assemble(n_t, tuple(invalid))
+
+    def _assemble(self, n_t: int, invalid_reasons: tuple[str, ...]) -> SimulationResult:
+        """The result of the first ``n_t`` output steps."""
+        problem, model, rec = self.problem, self.model, self.updater.recorder
+        layout = model.layout
+        # multipliers per (vehicle, axle, k) -> the layout's rows, rail-on-wheel sign
+        rows = np.zeros((n_t, layout.n_vehicles, layout.rows.n_rows))
+        rows[:, :, layout.axle_rows] = REACTION_SIGN * rec.lam[:n_t]
+        iterations = model.mbs.sys["dynamicSolver"].it
+        diagnostics = Diagnostics(
+            n_steps=n_t - 1, newton_iterations=int(iterations.newtonStepsCount),
+            factorisations=int(iterations.newtonJacobiCount),
+            wall_time=dict(self._timer.times), invalid_reasons=invalid_reasons)
+        output_rows = modal_output_rows(problem)      # points, then member outputs
+        q, q_tt = rec.q[:n_t], rec.q_tt[:n_t]
+        return assemble_result(
+            problem, layout, model.blocks,
+            solver="exudyn" if self.options.vehicle_model == "rigid_body" else "exudyn-linear",
+            n_t=n_t, q=q, q_t=rec.q_t[:n_t], q_tt=q_tt,
+            point_displacement=q @ output_rows.T, point_acceleration=q_tt @ output_rows.T,
+            u=rec.u[:n_t], u_tt=rec.u_tt[:n_t], multipliers=rows.reshape(n_t, -1),
+            drift=rec.drift[:n_t], diagnostics=diagnostics)
+
+
+def build_exudyn_model(problem: VBIProblem,
+                       options: ExudynOptions | None = None) -> ExudynSimulation:
+    """The Exudyn model of ``problem``, built, in its static start state and ready to run.
+
+    Parameters
+    ----------
+    problem : VBIProblem
+    options : ExudynOptions, optional
+        Defaults: ``ExudynOptions()``.
+
+    Returns
+    -------
+    ExudynSimulation
+        ``.mbs`` (named items, :data:`~vbi_exudyn.solvers.exudyn.model.ITEM_NAMES`),
+        ``.settings``, ``.updater`` and ``.run()``.
+
+    Examples
+    --------
+    >>> sim = build_exudyn_model(problem)                      # doctest: +SKIP
+    >>> body = sim.mbs.GetObjectNumber("vehicle1_carbody")     # doctest: +SKIP
+    >>> sim.settings.solution.file.write = True                # doctest: +SKIP
+    >>> result = sim.run()                                     # doctest: +SKIP
+    """
+    return ExudynSolver(problem, options).simulation()
+
+
 def _warn_rail_ends(problem: VBIProblem) -> None:
     """Warn when rigid contacts with wheel mass meet rail jumps at the bridge ends."""
     if (problem.rail_transition_length > 0.0 or problem.rail_foundation is not None
@@ -262,11 +550,12 @@ def _warn_rail_ends(problem: VBIProblem) -> None:
 class ExudynSolver(Solver):
     """The Exudyn engine (module docstring): ``ExudynSolver(problem, ExudynOptions(...))``.
 
-    :meth:`build` returns the assembled :class:`ExudynModel` (add sensors, graphics or a
-    solution file to ``model.mbs`` there); :meth:`run` builds it if needed, integrates and
-    returns the result. ``result.solver`` is ``'exudyn'`` (``'exudyn-linear'`` with the
-    linear vehicle switch); contact forces as in DESIGN.md: the force of the rail on the
-    wheel, P > 0 pressing, Q in +Y [N]. No graphics, no files written.
+    :meth:`build` returns the assembled :class:`ExudynModel`; :meth:`simulation` the
+    model in its start state with settings and pre-step function
+    (:func:`build_exudyn_model`); :meth:`run` integrates it and returns the result.
+    ``result.solver`` is ``'exudyn'`` (``'exudyn-linear'`` with the linear vehicle
+    switch); contact forces as in DESIGN.md: the force of the rail on the wheel, P > 0
+    pressing, Q in +Y [N]. No files are written unless ``options.solution_file``.
     """
 
     name = "exudyn"
@@ -285,113 +574,10 @@ class ExudynSolver(Solver):
                 self.model = ExudynModel(self.problem, self.options)
         return self.model
 
+    def simulation(self) -> ExudynSimulation:
+        """The built model in its static start state, ready to run."""
+        _warn_rail_ends(self.problem)
+        return ExudynSimulation(self.build(), self.options, self._timer)
+
     def run(self, progress: bool = False) -> SimulationResult:
-        problem, options, timer = self.problem, self.options, self._timer
-        _warn_rail_ends(problem)
-        model = self.build()
-        exu = model.exu
-        sim = _simulation_settings(model, options)
-        rec = _Recorder(model)
-        dt, n_steps = problem.dt, problem.n_steps
-        bar = progress_bar(progress, n_steps, "exudyn")
-        shown = [0]
-        # last good output step and the reasons of an invalid run (divergence detection,
-        # solvers/common.py); `interrupted`: Ctrl-C arrived during the integration
-        last_good = [-1]
-        invalid: list[str] = []
-        interrupted = [False]
-        point_rows = modal_point_rows(problem)
-
-        def pre_step(mbs: object, t: float) -> bool:
-            try:
-                k = int(round(t / dt))    # Exudyn passes the END time of the coming step
-                rec.record(k - 1)
-                reason = divergence(k - 1, (k - 1) * dt, rec.lam[k - 1], rec.u[k - 1],
-                                    point_rows @ rec.q[k - 1], rec.q[k - 1])
-                if reason is not None:
-                    invalid.append(reason)
-                    return False          # stop: steps 0 .. k-2 are kept
-                last_good[0] = k - 1
-                rec.keep_state(k, model.update_contacts(t))
-                model.update_loads(t)
-                if bar is not None and k - shown[0] >= _PROGRESS_EVERY:
-                    bar.update(k - shown[0])
-                    shown[0] = k
-                return True
-            except KeyboardInterrupt:     # re-raised after Exudyn has returned
-                interrupted[0] = True
-                return False
-
-        with timer("static_start"):
-            rec.keep_state(0, model.update_contacts(0.0))
-            model.update_loads(0.0)
-            model.solve_static_start()
-        model.mbs.SetPreStepUserFunction(pre_step)
-        # Exudyn's console messages (e.g. its warning about the memory allocations of the
-        # contact Jacobians, harmless here) would break the progress bar; keep them for timers
-        console = exu.config.printToConsole
-        exu.config.printToConsole = bool(options.display_timers)
-        failure = ""
-        try:
-            with timer("integration"):
-                ok = model.mbs.SolveDynamic(sim, solverType=exu.DynamicSolverType.GeneralizedAlpha,
-                                            storeSolver=True)
-        except Exception as exc:  # Exudyn raises RuntimeError (or its own) on failure
-            if interrupted[0]:
-                raise KeyboardInterrupt from None
-            if last_good[0] < 0 and not invalid:
-                raise SolverError(f"exudyn: time integration failed: {exc}") from exc
-            ok, failure = False, " ".join(str(exc).split())[:200]
-        finally:
-            exu.config.printToConsole = console
-            if bar is not None:
-                bar.update(max(n_steps - shown[0], 0))
-                bar.close()
-        if interrupted[0]:
-            raise KeyboardInterrupt
-        if ok is False and not invalid:
-            if last_good[0] < 0:
-                raise SolverError("exudyn: time integration failed (Newton did not converge)")
-            # Newton failed on the step after the last good one: a diverging run
-            t_fail = (last_good[0] + 1) * dt
-            invalid.append(f"diverged: Newton did not converge on the step to t = "
-                           f"{t_fail:.6g} s, step {last_good[0] + 1}"
-                           + (f" ({failure})" if failure else ""))
-        with timer("output"):
-            if invalid:
-                n_t = max(last_good[0], 0) + 1
-            else:
-                rec.record(n_steps)
-                reason = divergence(n_steps, n_steps * dt, rec.lam[n_steps], rec.u[n_steps],
-                                    point_rows @ rec.q[n_steps], rec.q[n_steps])
-                if reason is not None:
-                    invalid.append(reason)
-                n_t = n_steps if reason is not None else n_steps + 1
-            if model.ae_index.size:
-                # the dynamic solver starts without multipliers: the static contact forces
-                rec.lam[0] = model.static_lam / REACTION_SIGN
-            result = self._result(model, rec, n_t, tuple(invalid))
-        return result
-
-    def _result(self, model: ExudynModel, rec: _Recorder, n_t: int | None = None,
-                invalid_reasons: tuple[str, ...] = ()) -> SimulationResult:
-        """The result of the first ``n_t`` output steps (default all)."""
-        problem, layout = self.problem, model.layout
-        n_t = problem.n_steps + 1 if n_t is None else n_t
-        # multipliers per (vehicle, axle, k) -> the layout's rows, rail-on-wheel sign
-        rows = np.zeros((n_t, layout.n_vehicles, layout.rows.n_rows))
-        rows[:, :, layout.axle_rows] = REACTION_SIGN * rec.lam[:n_t]
-        iterations = model.mbs.sys["dynamicSolver"].it
-        diagnostics = Diagnostics(
-            n_steps=n_t - 1, newton_iterations=int(iterations.newtonStepsCount),
-            factorisations=int(iterations.newtonJacobiCount),
-            wall_time=dict(self._timer.times), invalid_reasons=invalid_reasons)
-        output_rows = modal_output_rows(problem)      # points, then member outputs
-        q, q_tt = rec.q[:n_t], rec.q_tt[:n_t]
-        return assemble_result(
-            problem, layout, model.blocks,
-            solver="exudyn" if self.options.vehicle_model == "rigid_body" else "exudyn-linear",
-            n_t=n_t, q=q, q_t=rec.q_t[:n_t], q_tt=q_tt,
-            point_displacement=q @ output_rows.T, point_acceleration=q_tt @ output_rows.T,
-            u=rec.u[:n_t], u_tt=rec.u_tt[:n_t], multipliers=rows.reshape(n_t, -1),
-            drift=rec.drift[:n_t], diagnostics=diagnostics)
+        return self.simulation().run(progress)
