@@ -60,7 +60,8 @@ _WIND = {"wind.mean_speed": 20.0, "wind.seed": 1}
 SCENARIO_ROWS: list[tuple[str, dict[str, Any], int, tuple[str, ...]]] = [
     # class 3: sizes
     ("dt_1e-9", {"run.dt": 1e-9}, 2, ("[run] dt", "time steps", "bound")),
-    ("run_in_1e9", {"run.run_in": 1e9}, 2, ("[run] run_in", "time steps")),
+    ("approach_length_1e9", {"run.approach_length": 1e9}, 2,
+     ("[run] approach_length", "time steps")),
     ("tail_1e7", {"run.tail": 1e7}, 2, ("[run] tail", "time steps")),
     ("speed_1e-300", {"run.speed_kmh": 1e-300}, 2, ("[run] speed_kmh", "time steps")),
     ("min_wavelength_1e-6", {"irregularity.min_wavelength": 1e-6}, 2,
@@ -106,7 +107,7 @@ SCENARIO_ROWS: list[tuple[str, dict[str, Any], int, tuple[str, ...]]] = [
     ("parameters_is_folder", {"bridge.type": "arch", "bridge.parameters": "."}, 2,
      ("[bridge] parameters", "is a folder")),
     ("dt_coarse_quotes_run", {"run.dt": 0.5, "irregularity.spectrum": "none",
-                              "run.run_in": 200.0}, 2, ("[run] dt", "too coarse", "run-in")),
+                              "run.approach_length": 200.0}, 2, ("[run] dt", "too coarse", "run-in")),
 ]
 
 

@@ -9,7 +9,7 @@ pull in the higher ones::
     scenario = vbi.load_scenario("scenarios/paper_fig3_single.toml")
     problem = vbi.build_problem(scenario)
     result = vbi.solve(problem, "condensed", options=scenario.solver_options("condensed"))
-    vbi.write_run_outputs("results/single", scenario, result)
+    vbi.write_run_outputs("results/single", scenario, result)  # or None: no scenario
     print(vbi.format_table(vbi.check_table(result)))     # every check, value and limit
 
 Layers (each imports only those before it): ``bridge_fem`` → ``_util`` / ``io`` →
@@ -39,10 +39,16 @@ _LAZY = {
     "paper_train": "vbi_exudyn.vehicles.trains",
     "build_arch_bridge": "bridge_fem.arch",
     "arch_modal_analysis": "bridge_fem.arch",
+    "cached_modal_analysis": "vbi_exudyn.io.cache",
+    "TrackIrregularity": "vbi_exudyn.track.irregularity",
+    "generate_irregularity": "vbi_exudyn.track.irregularity",
+    "load_irregularity_csv": "vbi_exudyn.track.irregularity",
+    "no_irregularity": "vbi_exudyn.track.irregularity",
     "solve": "vbi_exudyn.solvers",
     "METHODS": "vbi_exudyn.solvers",
     "SimulationResult": "vbi_exudyn.results.result",
     "Diagnostics": "vbi_exudyn.results.result",
+    "midspan_point": "vbi_exudyn.results.points",
     "read_result": "vbi_exudyn.results.file",
     "write_result": "vbi_exudyn.results.file",
     "safety_summary": "vbi_exudyn.results.safety",
@@ -67,8 +73,9 @@ __all__ = [
     "run_scenario",
     "solve_scenario", "write_run_outputs",
     "VBIProblem", "arch_problem", "beam_problem", "solve", "METHODS",
-    "paper_train", "build_arch_bridge", "arch_modal_analysis",
-    "SimulationResult", "Diagnostics", "read_result", "write_result",
+    "paper_train", "build_arch_bridge", "arch_modal_analysis", "cached_modal_analysis",
+    "TrackIrregularity", "generate_irregularity", "load_irregularity_csv", "no_irregularity",
+    "SimulationResult", "Diagnostics", "midspan_point", "read_result", "write_result",
     "safety_summary", "contact_events", "check_table", "format_table", "find_row", "Limits",
     "compare_results", "format_comparison",
     "fig3",
@@ -77,10 +84,12 @@ __all__ = [
 
 if TYPE_CHECKING:  # the same names for type checkers and IDEs
     from bridge_fem.arch import arch_modal_analysis, build_arch_bridge
+    from vbi_exudyn.io.cache import cached_modal_analysis
     from vbi_exudyn.problem import VBIProblem, arch_problem, beam_problem
     from vbi_exudyn.results.checks import Limits, check_table, find_row, format_table
     from vbi_exudyn.results.compare import compare_results, format_comparison
     from vbi_exudyn.results.file import ResultStorage, read_result, write_result
+    from vbi_exudyn.results.points import midspan_point
     from vbi_exudyn.results.result import Diagnostics, SimulationResult
     from vbi_exudyn.results.safety import contact_events, safety_summary
     from vbi_exudyn.solvers import METHODS, solve
@@ -91,6 +100,12 @@ if TYPE_CHECKING:  # the same names for type checkers and IDEs
     from vbi_exudyn.studies.statistics import sample_statistics
     from vbi_exudyn.studies.sweep import load_sweep, run_sweep
     from vbi_exudyn.studies.sweep_dataset import open_sweep_dataset
+    from vbi_exudyn.track.irregularity import (
+        TrackIrregularity,
+        generate_irregularity,
+        load_irregularity_csv,
+        no_irregularity,
+    )
     from vbi_exudyn.vehicles.trains import paper_train
     from vbi_exudyn.viz.plots import fig3
 

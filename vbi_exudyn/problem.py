@@ -238,7 +238,8 @@ class BridgePoint:
     Attributes
     ----------
     name : str
-        Label, e.g. ``'midspan_centre_uz'``.
+        Label, e.g. ``'midspan_uz'`` (the deck-centre midspan point every problem
+        builder names so).
     node : int
         FE node index.
     dof : {'ux', 'uy', 'uz', 'rx', 'ry', 'rz'}
@@ -360,8 +361,11 @@ class VBIProblem:
     dt : float
         Time step [s], > 0.
     run_in : float
-        Distance of the first axle before the bridge start at t = 0 [m], >= 0; vehicles on
-        the run-in sit on rigid ground with the same irregularity.
+        Distance of the FIRST axle (contact point) before the bridge start
+        ``track.x_start`` at t = 0 [m], >= 0 (default 0); the axles behind it and any
+        vehicle off the deck sit on rigid ground with the same irregularity. Not the
+        scenario file's ``[run] approach_length``, which is measured from the LAST axle
+        (``run_in = approach_length - train_length``; :mod:`vbi_exudyn.studies.build`).
     irregularity : TrackIrregularity
         Track irregularity (default: none). Must cover every contact position of the run.
     gravity : float
@@ -715,11 +719,42 @@ def _joins(rail: RailLine, node_i: int, node_j: int) -> bool:
 def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
                  track: int = 0, **options: Any) -> VBIProblem:
     """A problem on the arch bridge (:class:`bridge_fem.arch.ArchBridge`), loaded track
-    ``track``, with the default output points: the deck centre at midspan (uz, uy) and
-    the midspan node under each rail of the loaded track (uz, uy).
+    ``track``, with the default output points.
 
-    ``options`` are passed to :class:`VBIProblem` (run_in, irregularity, ...); their
-    defaults are those of a scenario file (:mod:`vbi_exudyn.defaults`).
+    Output points (``bridge_points``, unless given): ``midspan_uz`` / ``midspan_uy`` at
+    the deck centre at midspan (the same names as a beam's midspan,
+    :func:`beam_problem`), and ``midspan_left_rail_uz`` / ``_uy`` and
+    ``midspan_right_rail_uz`` / ``_uy`` at the midspan node under each rail of the loaded
+    track. (Results written before this naming call the deck-centre point
+    ``midspan_centre_uz`` / ``_uy``; :func:`vbi_exudyn.results.points.midspan_point`
+    finds either.)
+
+    Parameters
+    ----------
+    bridge : bridge_fem.arch.ArchBridge
+        The FE arch (:func:`bridge_fem.arch.build_arch_bridge`).
+    modal : ModalBridge
+        Its modes (e.g. :func:`vbi_exudyn.io.cache.cached_modal_analysis`).
+    train : Train, SprungMassTrain or AxleLoads
+        The train.
+    speed : float
+        Train speed [m/s], > 0.
+    dt : float
+        Time step [s], > 0.
+    track : int
+        Index of the loaded track (0 = the first of ``bridge.rail_y``).
+    **options
+        Passed to :class:`VBIProblem`, e.g. ``run_in``: the distance of the FIRST axle
+        before the bridge start at t = 0 [m] (default 0: the first axle at the deck
+        joint), ``irregularity``, ``tail_time``, ``rail_foundation``. A scenario file's
+        ``[run] approach_length`` is a different length: the rigid approach on which the
+        WHOLE train stands at t = 0, i.e. ``run_in = approach_length - train length``
+        (:mod:`vbi_exudyn.studies.build`). The other defaults are those of a scenario
+        file (:mod:`vbi_exudyn.defaults`).
+
+    Returns
+    -------
+    VBIProblem
     """
     if not 0 <= track < len(bridge.rail_y):
         raise InputError(f"track: must be in 0..{len(bridge.rail_y) - 1}, got {track!r}")
@@ -728,7 +763,7 @@ def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float,
                              nodes=bridge.deck_nodes.ravel(), names=("left", "right"))
     mid_left, mid_right = bridge.midspan_rail_nodes(track)
     points = tuple(BridgePoint(f"{where}_{dof}", node, dof)
-                   for where, node in (("midspan_centre", bridge.midspan_node),
+                   for where, node in (("midspan", bridge.midspan_node),
                                        ("midspan_left_rail", mid_left),
                                        ("midspan_right_rail", mid_right))
                    for dof in ("uz", "uy"))
@@ -741,8 +776,32 @@ def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float,
 def beam_problem(beam: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
                  **options: Any) -> VBIProblem:
     """A problem on a beam bridge (:class:`bridge_fem.simple.BeamBridge`): both rails are
-    the beam line; output points: midspan uz and uy of the first span. ``options`` as
-    for :func:`arch_problem`."""
+    the beam line.
+
+    Output points (``bridge_points``, unless given): ``midspan_uz`` and ``midspan_uy`` at
+    the deck node nearest the middle of the first span (the names of the arch's
+    deck-centre midspan point, :func:`arch_problem`).
+
+    Parameters
+    ----------
+    beam : bridge_fem.simple.BeamBridge
+        The FE beam (:func:`bridge_fem.simple.simply_supported_beam`, a beam file).
+    modal : ModalBridge
+        Its modes.
+    train : Train, SprungMassTrain or AxleLoads
+        The train.
+    speed : float
+        Train speed [m/s], > 0.
+    dt : float
+        Time step [s], > 0.
+    **options
+        As for :func:`arch_problem`; ``run_in`` is the distance of the first axle before
+        the bridge start at t = 0 [m] (default 0).
+
+    Returns
+    -------
+    VBIProblem
+    """
     line = RailLine.from_nodes(beam.model, beam.deck_nodes, name="beam")
     x = beam.model.nodes[beam.deck_nodes, 0]
     first_span_mid = 0.5 * (beam.support_x[0] + beam.support_x[1])

@@ -89,8 +89,8 @@ def main() -> None:
         return
     exudyn, wall_e = _run("exudyn", problem, scenario.solver_options("exudyn"))
     print(f"--- exudyn / condensed wall time  {wall_e / wall_c:.1f}")
-    w_c = condensed.bridge_point("midspan_centre_uz")[0]
-    w_e = exudyn.bridge_point("midspan_centre_uz")[0]
+    w_c = condensed.bridge_point("midspan_uz")[0]
+    w_e = exudyn.bridge_point("midspan_uz")[0]
     print(f"peak midspan displacement       condensed {w_c.min() * 1e3:.3f} mm, "
           f"exudyn {w_e.min() * 1e3:.3f} mm")
     P_c, P_e = (r.wheel_normal_force[:, 0, 0, 0] for r in (condensed, exudyn))

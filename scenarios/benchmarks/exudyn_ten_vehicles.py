@@ -75,7 +75,7 @@ def main() -> None:
     for name, value in diag.values.items():
         print(f"{name:<32}{value:10.3g}")
     print(f"max constraint drift            {result.constraint_drift.max():8.1e} m")
-    w = result.bridge_point("midspan_centre_uz")[0]
+    w = result.bridge_point("midspan_uz")[0]
     print(f"peak midspan deflection         {-1e3 * w.min():8.3f} mm")
 
 

@@ -37,7 +37,7 @@ def main() -> None:
     exudyn, condensed = results["exudyn"], results["condensed"]
     print(vbi.format_comparison(vbi.compare_results(condensed, exudyn),
                                 ("condensed", "exudyn")))
-    point = exudyn.bridge_point_names[0]       # the builders' first point: midspan uz
+    point = "midspan_uz"                       # the deck centre at midspan, every bridge
     uz_exudyn, uz_condensed = exudyn.bridge_point(point)[0], condensed.bridge_point(point)[0]
     difference = np.abs(uz_condensed - uz_exudyn).max()
     peak = np.abs(uz_exudyn).max()

@@ -36,7 +36,7 @@ def main() -> None:
     for speed in speeds:
         scenario = vbi.override_scenario(base, {**changes, "run.speed_kmh": float(speed)})
         result = vbi.solve_scenario(scenario, vbi.build_problem(scenario))
-        uz, az = result.bridge_point("midspan_centre_uz")
+        uz, az = result.bridge_point("midspan_uz")
         unloading = vbi.find_row(vbi.check_table(result), "wheel_unloading").value
         rows.append((speed, 1e3 * np.abs(uz).max(), np.abs(az).max(), unloading))
         print(f"{speed:g} km/h done", flush=True)

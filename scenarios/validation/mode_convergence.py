@@ -57,7 +57,7 @@ SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
 
 def run_metrics(result, problem, wall: float) -> dict:
     """Peaks of one run (units: mm, kN, m/s²)."""
-    mid = result.bridge_point("midspan_centre_uz")
+    mid = result.bridge_point("midspan_uz")
     d, a = mid
     p_static = problem.static_wheel_loads()[0, 0, 0]
     on = result.on_bridge[:, 0, 0]
@@ -84,7 +84,7 @@ def run_metrics(result, problem, wall: float) -> dict:
 
 
 def _midspan_node(problem) -> int:
-    return next(p.node for p in problem.bridge_points if p.name == "midspan_centre_uz")
+    return next(p.node for p in problem.bridge_points if p.name == "midspan_uz")
 
 
 def static_truncation(problems: dict) -> list:

@@ -71,8 +71,8 @@ def arch_case():
     rails = rail_lines(arch.model, [(y, 0.0) for pair in arch.rail_y for y in pair],
                        nodes=arch.deck_nodes.ravel(), names=names)
     plus, minus = arch.midspan_rail_nodes(0)
-    points = [("midspan_centre_uz", arch.midspan_node, "uz"),
-              ("midspan_centre_uy", arch.midspan_node, "uy"),
+    points = [("midspan_uz", arch.midspan_node, "uz"),
+              ("midspan_uy", arch.midspan_node, "uy"),
               ("midspan_left_rail_uz", plus, "uz"), ("midspan_right_rail_uz", minus, "uz")]
     return arch, modal, rails, from_fe_model(arch.model, modal, rails, points)
 

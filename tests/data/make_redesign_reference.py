@@ -11,7 +11,11 @@ Usage::
 ``paper_fig3_ten.toml`` with ``--solver exudyn`` and ``--solver condensed``, keeps each
 run's folder under OUT_DIR (results are generated files: never committed) and writes, next
 to this script, the small summary committed with it: per run and per array of results.h5
-its shape, sum, largest magnitude and SHA-256 of the bytes, and the summary.json indices.
+its shape, sum, largest magnitude and SHA-256 of the bytes, and the peaks of the run
+(``"indices"``, :func:`_indices`: ``bridge_<point>_displacement`` / ``_acceleration``
+under the result's point names, e.g. ``bridge_midspan_uz_displacement``; the arch's
+deck-centre point was called ``midspan_centre_uz`` when the file was first recorded, and
+its keys were renamed, values unchanged).
 ``check`` compares every array of two such folders and prints the largest relative
 difference max|a - b| / max|b| per array (exit 1 above 1e-12); the constraint drift, a
 round-off quantity (~1e-16 m), is compared in absolute terms [m].
@@ -46,6 +50,21 @@ def _arrays(path: Path) -> dict[str, np.ndarray]:
     return out
 
 
+def _indices(summary: dict) -> dict:
+    """The reference's ``"indices"`` from a run's summary.json: each bridge point's peak
+    displacement and acceleration as ``bridge_<point>_<displacement|acceleration>`` ->
+    ``{"peak", "unit"}`` (from ``"outputs"``; the point names are the result's, e.g.
+    ``midspan_uz``), and each check row ``<name>`` -> ``{"peak", "limit", "ok", "unit"}``
+    (from ``"checks"``; ``peak`` is the row's value, ``ok`` its ``passed``)."""
+    out = {f"bridge_{name}_{kind}": {"peak": peaks[kind]["abs_max"], "unit": peaks[kind]["unit"]}
+           for name, peaks in summary["outputs"]["points"].items()
+           for kind in ("displacement", "acceleration")}
+    for row in summary["checks"]:
+        out.setdefault(row["name"], {"peak": row["value"], "limit": row["limit"],
+                                     "ok": row["passed"], "unit": row["unit"]})
+    return out
+
+
 def run(out_dir: Path) -> None:
     for scenario, solver in RUNS:
         subprocess.run([sys.executable, "-m", "vbi_exudyn.cli", "run",
@@ -63,7 +82,7 @@ def record(out_dir: Path) -> None:
                          "max_abs": float(np.max(np.abs(a))) if a.size else 0.0,
                          "sha256": hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()}
                   for name, a in _arrays(run_dir / "results.h5").items()}
-        indices = json.loads((run_dir / "summary.json").read_text())["indices"]
+        indices = _indices(json.loads((run_dir / "summary.json").read_text()))
         summary[f"{scenario}/{solver}"] = {"arrays": arrays, "indices": indices}
     (Path(__file__).parent / "redesign_reference.json").write_text(
         json.dumps(summary, indent=1, sort_keys=True) + "\n")

@@ -19,7 +19,7 @@ MAX_LINES = 60
 EXAMPLES = {
     "arch_custom_train.py": (
         ("results.h5", "summary.json", "fig3.png"),
-        (r"^deflection_midspan_centre_uz\s+\S+\s+0\.175 m\s+ok", r"^wheel_unloading\s",
+        (r"^deflection_midspan_uz\s+\S+\s+0\.175 m\s+ok", r"^wheel_unloading\s",
          r"^wrote .*results\.h5, fig3\.png, summary\.json$")),
     "hslm_on_my_beam.py": (
         ("my_beam.toml", "scenario.toml", "results.h5"),
@@ -29,7 +29,7 @@ EXAMPLES = {
     "compare_solvers.py": (
         ("exudyn.h5", "condensed.h5"),
         (r"^quantity\s+peak condensed\s+peak exudyn",
-         r"^midspan deflection \(midspan_centre_uz\): peak [\d.]+ mm \(exudyn\), largest "
+         r"^midspan deflection \(midspan_uz\): peak [\d.]+ mm \(exudyn\), largest "
          r"difference \S+ mm \((?P<percent>[\d.]+)% of the peak\)$")),
     "speed_study.py": (
         ("speed_study.csv",),
@@ -64,10 +64,11 @@ def test_example_runs_quick(script, tmp_path):
         assert match, f"{script}: no line matches {pattern!r} in\n{run.stdout[-3000:]}"
         found.update(match.groupdict())
     if script == "arch_custom_train.py":
-        summary = json.loads((out_dir / "summary.json").read_text())
-        assert summary["n_vehicles"] == 3 and summary["speed_kmh"] == 250.0
+        summary = json.loads((out_dir / "summary.json").read_text())  # write_run_outputs
+        assert summary["scenario"] is None and summary["solver"] == "condensed"
+        assert "midspan_uz" in summary["outputs"]["points"]
         assert {row["name"] for row in summary["checks"]} >= {"wheel_unloading",
-                                                              "deflection_midspan_centre_uz"}
+                                                              "deflection_midspan_uz"}
     if script == "hslm_on_my_beam.py":
         assert all(float(value) > 0 for value in found.values()), found
     if script == "compare_solvers.py":

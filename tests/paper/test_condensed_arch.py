@@ -41,7 +41,7 @@ def _modal_vs_fe(problem):
     out = {}
     for name in modal.bridge_point_names:
         out[name] = _nrmse_peak(modal.bridge_point(name)[0][k0:], fe.bridge_point(name)[0][k0:])
-    w_fe = fe.bridge_point("midspan_centre_uz")[0]
+    w_fe = fe.bridge_point("midspan_uz")[0]
     # the paper's magnitude: about 3 mm down at midspan under the locomotive
     assert 1.5e-3 < -w_fe.min() < 5e-3
     return out, modal, fe
@@ -51,7 +51,7 @@ def _modal_vs_fe(problem):
 def test_arch_modal_vs_fe_single_vehicle_coarse(paper_problem):  # beam in the default run
     problem = dataclasses.replace(paper_problem("paper_fig3_single"), dt=2e-3)
     errors, modal, fe = _modal_vs_fe(problem)
-    assert errors["midspan_centre_uz"] <= 0.02, errors
+    assert errors["midspan_uz"] <= 0.02, errors
     for side in ("left", "right"):
         assert errors[f"midspan_{side}_rail_uz"] <= 0.02, errors
 
@@ -59,7 +59,7 @@ def test_arch_modal_vs_fe_single_vehicle_coarse(paper_problem):  # beam in the d
 @pytest.mark.slow
 def test_arch_modal_vs_fe_single_vehicle(paper_problem):
     errors, modal, fe = _modal_vs_fe(paper_problem("paper_fig3_single"))
-    assert errors["midspan_centre_uz"] <= 0.02, errors
+    assert errors["midspan_uz"] <= 0.02, errors
     P_m, P_f = modal.wheel_normal_force[:, 0, 0, 0], fe.wheel_normal_force[:, 0, 0, 0]
     assert np.sqrt(np.mean((P_m - P_f) ** 2)) <= 0.02 * STATIC_WHEEL_LOAD
 
@@ -76,7 +76,7 @@ def test_ten_vehicles_drift_below_one_micrometre(paper_problem, paper_run):
     # contact acceleration, the short wavelengths at 300 km/h)
     assert 0.0 < diag.values["max_position_correction_m"] < 1e-5
     assert diag.n_steps == problem.n_steps
-    w = result.bridge_point("midspan_centre_uz")[0]
+    w = result.bridge_point("midspan_uz")[0]
     # the calibrated peak midspan deflection (2.920 mm, tests/data/redesign_reference.json)
     assert -w.min() == pytest.approx(2.92e-3, rel=0.01)
     assert np.all(result.wheel_normal_force[result.on_bridge] > 0)
@@ -96,5 +96,5 @@ def test_ten_vehicles_drift_without_the_default_projection(paper_run, variant):
         assert drift < 1e-4
     else:
         assert drift < 3e-3
-    w, w_ref = (r.bridge_point("midspan_centre_uz")[0] for r in (result, reference))
+    w, w_ref = (r.bridge_point("midspan_uz")[0] for r in (result, reference))
     assert _nrmse_peak(w, w_ref) < 2e-3

@@ -24,8 +24,8 @@ def both(request, paper_run):
 
 def test_peak_midspan_displacement_within_1_percent(both):
     _, exudyn, condensed = both
-    a = exudyn.bridge_point("midspan_centre_uz")[0]
-    b = condensed.bridge_point("midspan_centre_uz")[0]
+    a = exudyn.bridge_point("midspan_uz")[0]
+    b = condensed.bridge_point("midspan_uz")[0]
     assert np.abs(a).max() == pytest.approx(np.abs(b).max(), rel=0.01)
 
 
@@ -34,7 +34,7 @@ def test_peak_midspan_displacement_within_1_percent(both):
 def test_histories_agree(both, quantity, limit):
     name, exudyn, condensed = both
     pick = {
-        "midspan": lambda r: r.bridge_point("midspan_centre_uz")[0],
+        "midspan": lambda r: r.bridge_point("midspan_uz")[0],
         "wheel1": lambda r: r.wheel_normal_force[:, 0, 0, 0],
         "carbody_acc": lambda r: r.carbody_acceleration[:, 0, 0, 1],
     }[quantity]

@@ -74,7 +74,7 @@ def test_arch_crawling_midspan_deflection_equals_static_solution(arch, arch_craw
     problem, r = arch_crawl_40hz
     k, loads = _crawl_step_loads(arch, problem, r, 0.5 * arch.params.span)
     static = solve_static(arch.model, loads, check_mechanism=False)[6 * arch.midspan_node + 2]
-    dynamic = r.bridge_point("midspan_centre_uz")[0][k]
+    dynamic = r.bridge_point("midspan_uz")[0][k]
     assert static < -1e-3
     assert abs(dynamic - static) <= 5e-3 * abs(static), (dynamic, static)
 
@@ -90,7 +90,7 @@ def test_arch_crawling_deflection_equals_modal_static_solution(arch, arch_crawl,
     modes = problem.bridge
     row = modes.phi[6 * arch.midspan_node + 2]
     modal_static = row @ ((modes.phi.T @ loads) / modes.omega ** 2)
-    d = r.bridge_point("midspan_centre_uz")[0]
+    d = r.bridge_point("midspan_uz")[0]
     assert abs(d[k] - modal_static) <= 2e-3 * np.abs(d).max(), (d[k], modal_static)
 
 
@@ -103,7 +103,7 @@ def test_rigid_body_vehicle_matches_linear_matrices(paper_run):
     spring preloads, about −m_carbody g 0.8 m, that the linear K omits.)"""
     rigid = paper_run("paper_fig3_single", "exudyn")
     linear = paper_run("paper_fig3_single", "exudyn", vehicle_model="linear")
-    mid_r, mid_l = (res.bridge_point("midspan_centre_uz")[0] for res in (rigid, linear))
+    mid_r, mid_l = (res.bridge_point("midspan_uz")[0] for res in (rigid, linear))
     p_r, p_l = (res.wheel_normal_force[:, 0, 0, 0] for res in (rigid, linear))
     assert nrms(mid_r, mid_l) <= 0.01
     assert nrms(p_r, p_l) <= 0.01
@@ -144,7 +144,7 @@ def test_ten_vehicles_wheel_force_oscillates_about_static_load(ten_vehicles, rec
 def test_ten_vehicles_midspan_first_moves_up(ten_vehicles, record_property):
     """While the first axle is on the first half span, the midspan deck point rises."""
     problem, r = ten_vehicles
-    d = r.bridge_point("midspan_centre_uz")[0]
+    d = r.bridge_point("midspan_uz")[0]
     x1 = r.contact_x[:, 0, 0]
     mid_x = 0.5 * (problem.track.x_start + problem.track.x_end)
     first_half = (x1 >= problem.track.x_start) & (x1 <= mid_x)
@@ -159,7 +159,7 @@ def test_ten_vehicles_peaks(ten_vehicles, record_property, capsys):
     and the paper's ~3 mm within 5 %; car-body vertical acceleration below the paper's
     1.2 m/s²."""
     problem, r = ten_vehicles
-    d = r.bridge_point("midspan_centre_uz")[0]
+    d = r.bridge_point("midspan_uz")[0]
     vehicle1_on = r.on_bridge[:, 0, :].any(axis=1)
     acc = r.carbody_acceleration[vehicle1_on, 0, :, 1]
     acc_all = np.abs(r.carbody_acceleration[..., 1]).max()

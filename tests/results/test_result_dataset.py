@@ -77,7 +77,7 @@ def _write_first_format(path: Path, result) -> None:
     as root attributes; see the module docstring of vbi_exudyn.results.file)."""
     with h5py.File(path, "w") as h5:
         for name in VARIABLES:
-            if name in ("member_force", "point_mode_shapes"):
+            if name in ("member_force", "point_mode_shapes") or name.startswith("rail_"):
                 continue                                     # not in that format
             h5.create_dataset(name, data=np.asarray(getattr(result, name)),
                               compression="gzip")
@@ -101,6 +101,7 @@ def test_first_format_files_still_read(tmp_path, result):
         np.testing.assert_array_equal(getattr(back, name), getattr(result, name), name)
     assert back.member_force.shape == (result.time.shape[0], 0)
     assert back.point_mode_shapes.shape == (0, 0)
+    assert back.rail_x.shape == (0, 0) and back.rail_vertical_mode_shapes.shape == (0, 0, 0)
     assert back.bridge_point_names == result.bridge_point_names
 
 
@@ -109,5 +110,5 @@ def test_the_format_page_lists_every_variable():
     for name, (dims, units, _) in VARIABLES.items():
         assert f"| `{name}` | {', '.join(dims)} | {units} |" in text, name
     for dim in ("time", "mode", "point", "member", "vehicle", "vehicle_dof", "axle",
-                *DIMENSIONS):
+                "rail", "rail_sample", *DIMENSIONS):
         assert f"| `{dim}` |" in text, dim

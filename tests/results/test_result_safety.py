@@ -20,7 +20,7 @@ def synthetic_result(**changes):
         solver="test", time=np.linspace(0, 0.4, N_T),
         modal_displacement=rng.normal(size=(N_T, 3)), modal_velocity=rng.normal(size=(N_T, 3)),
         modal_acceleration=rng.normal(size=(N_T, 3)),
-        bridge_point_names=("midspan_centre_uz", "midspan_centre_uy"),
+        bridge_point_names=("midspan_uz", "midspan_uy"),
         bridge_displacement=rng.normal(size=(N_T, 2)) * 1e-3,
         bridge_acceleration=rng.normal(size=(N_T, 2)),
         vehicle_displacement=rng.normal(size=(N_T, N_V, 31)),
@@ -76,7 +76,7 @@ def test_a_file_without_the_bridge_fields_still_reads(tmp_path):
     assert np.isnan(back.bridge_span) and back.mode_class == ()
     assert back.mode_frequency_hz.shape == (0,) == back.mode_damping_ratio.shape
     rows = check_table(back)
-    deflection = find_row(rows, "deflection_midspan_centre_uz")
+    deflection = find_row(rows, "deflection_midspan_uz")
     assert deflection.passed is None and "cannot run" in deflection.note
     assert find_row(rows, "modal_basis_range").warning
 
@@ -134,7 +134,7 @@ def test_comparison_table():
     result = synthetic_result(bridge_displacement=bd, wheel_normal_force=P,
                               carbody_acceleration=1.2 * acc_ref)
     rows = {r["quantity"]: r for r in compare_results(result, reference)}
-    mid = rows["midspan_centre_uz [m]"]
+    mid = rows["midspan_uz [m]"]
     assert mid["peak"] == pytest.approx(2.1e-3) and mid["peak_reference"] == pytest.approx(2e-3)
     assert mid["peak_difference"] == pytest.approx(0.05)
     assert mid["nrmse"] == pytest.approx(1e-4 / 2e-3)                 # constant offset
@@ -145,7 +145,7 @@ def test_comparison_table():
     assert body["peak_difference"] == pytest.approx(0.2)
     assert body["nrmse"] == pytest.approx(0.2 * np.sqrt(np.mean(acc_ref[:, 0, 0, 1] ** 2)))
     table = format_comparison(list(rows.values()), names=("a", "b"))
-    assert "midspan_centre_uz" in table and "5.000%" in table and "peak a" in table
+    assert "midspan_uz" in table and "5.000%" in table and "peak a" in table
     with pytest.raises(InputError, match="time axes"):
         compare_results(result, synthetic_result(time=np.linspace(0, 0.8, N_T)))
     ref = np.array([0.0, 1.0, 0.0, -1.0])

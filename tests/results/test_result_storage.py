@@ -17,6 +17,7 @@ from vbi_exudyn.results.file import (
     read_storage,
     write_result,
 )
+from vbi_exudyn.results.result import RAIL_FIELDS
 from vbi_exudyn.studies.run import run_scenario
 
 #: a sprung mass over the 25 m beam, three modes, condensed solver: 236 time samples
@@ -43,7 +44,8 @@ def test_history_fields_are_the_time_axis_arrays(result):
     assert HISTORY_FIELDS[0] == "time"
     assert set(HISTORY_FIELDS) == {name for name, a in _arrays(result).items()
                                    if name not in ("static_wheel_load", "mode_frequency_hz",
-                                                   "mode_damping_ratio", "point_mode_shapes")}
+                                                   "mode_damping_ratio", "point_mode_shapes",
+                                                   *RAIL_FIELDS)}
     assert all(getattr(result, name).shape[0] == n_t for name in HISTORY_FIELDS)
 
 

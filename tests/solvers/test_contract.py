@@ -299,7 +299,7 @@ def test_yang_yau_moving_sprung_mass(sprung_case, method):
 # ------------------------------------------------------------ one vehicle on the arch
 def _arch_quantity(result: SimulationResult, quantity: str) -> np.ndarray:
     return {
-        "midspan": lambda r: r.bridge_point("midspan_centre_uz")[0],
+        "midspan": lambda r: r.bridge_point("midspan_uz")[0],
         "wheel1": lambda r: r.wheel_normal_force[:, 0, 0, 0],
         "carbody_acc": lambda r: r.carbody_acceleration[:, 0, 0, 1],
     }[quantity](result)
@@ -327,5 +327,5 @@ def test_one_vehicle_on_the_arch(paper_problem, paper_run, method):
     peak = np.abs(_arch_quantity(result, "midspan")).max()
     for key, run in stored.items():
         if key.startswith("paper_fig3_single/"):
-            ref = run["indices"]["bridge_midspan_centre_uz_displacement"]["peak"]
+            ref = run["indices"]["bridge_midspan_uz_displacement"]["peak"]
             assert peak == pytest.approx(ref, rel=0.01), key

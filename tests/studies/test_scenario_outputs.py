@@ -56,7 +56,7 @@ train = "one_axle.toml"
 [run]
 speed_kmh = 3.6
 dt = 0.003
-run_in = 20.0
+approach_length = 20.0
 solver = "{solver}"
 {solver_table}
 
@@ -223,7 +223,7 @@ def test_exudyn_gives_the_condensed_member_forces(tmp_path):
     text = CRAWL.replace('kind = "axle_loads"\ntrain = "one_axle.toml"',
                          'kind = "hslm"\nhslm = 1').replace("speed_kmh = 3.6",
                                                             "speed_kmh = 300.0")
-    text = text.replace("dt = 0.003", "dt = 0.001").replace("run_in = 20.0\n", "")
+    text = text.replace("dt = 0.003", "dt = 0.001").replace("approach_length = 20.0\n", "")
     results = {}
     for solver in ("condensed", "exudyn"):
         path = tmp_path / f"{solver}.toml"
@@ -256,7 +256,7 @@ def test_result_file_and_summary_hold_the_outputs(tmp_path, crawl_results):
 
 def test_arch_deck_point_is_the_nearest_deck_node():
     """On the arch a point at the deck centre of midspan is the bridge's own
-    midspan_centre node."""
+    midspan node."""
     text = """
 [bridge]
 modes_cutoff_hz = 3.0

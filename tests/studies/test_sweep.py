@@ -391,7 +391,7 @@ def test_missing_sweep_file(tmp_path, capsys):
 
 # ------------------------------------------------------------------ failing cases
 def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
-    """Two ways to fail: a run-in shorter than the train + irregularity ramp (rejected
+    """Two ways to fail: an approach shorter than the train + irregularity ramp (rejected
     when the problem is built) and the irregularity of very poor track (FRA class 1,
     wavelengths 3-120 m) at 350 km/h, under which wheels unload and wheelsets slide,
     breaking the rigid-contact assumption (the German low-interference track of the same
@@ -399,7 +399,7 @@ def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
     base = (PAPER_BEAM.replace("n_vehicles = 2", "n_vehicles = 1")
             .replace("speed_kmh = 200.0", "speed_kmh = 350.0")
             .replace("dt = 0.004", "dt = 0.001"))
-    path = write_sweep(tmp_path, base, '[sweep.vary]\n"run.run_in" = [40.0, 180.0]\n'
+    path = write_sweep(tmp_path, base, '[sweep.vary]\n"run.approach_length" = [40.0, 180.0]\n'
                        '"irregularity.spectrum" = ["german_low", "fra_1"]\n')
     out = tmp_path / "out"
     assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 1
@@ -412,17 +412,17 @@ def test_failing_cases_are_recorded_and_the_others_complete(tmp_path, capsys):
     for file in [out / "sweep.json", *sorted((out / "cases").glob("*.json"))]:
         json.loads(file.read_text(), parse_constant=refuse)
     records = {c["case_id"]: c for c in json.loads((out / "sweep.json").read_text())["cases"]}
-    assert list(records) == ["000_run_in=40_spectrum=german_low",
-                             "001_run_in=40_spectrum=fra_1",
-                             "002_run_in=180_spectrum=german_low",
-                             "003_run_in=180_spectrum=fra_1"]
+    assert list(records) == ["000_approach_length=40_spectrum=german_low",
+                             "001_approach_length=40_spectrum=fra_1",
+                             "002_approach_length=180_spectrum=german_low",
+                             "003_approach_length=180_spectrum=fra_1"]
     for case_id in list(records)[:2]:
         record = records[case_id]
         assert record["status"] == "failed" and record["peaks"] is None
-        assert "[run] run_in" in record["reason"] and "too short" in record["reason"]
+        assert "[run] approach_length" in record["reason"] and "too short" in record["reason"]
         assert "\n" not in record["reason"]
-    assert records["002_run_in=180_spectrum=german_low"]["status"] == "ok"
-    broken = records["003_run_in=180_spectrum=fra_1"]
+    assert records["002_approach_length=180_spectrum=german_low"]["status"] == "ok"
+    broken = records["003_approach_length=180_spectrum=fra_1"]
     assert broken["status"] == "failed" and "rigid contact broken" in broken["reason"]
     assert broken["peaks"]["unloading_steps"] > 0                  # kept for diagnosis
     assert broken["peaks"]["derailment_factor_max"] is None        # Q/P undefined: P <= 0

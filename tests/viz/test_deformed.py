@@ -37,7 +37,7 @@ kind = "sprung_mass"
 [run]
 speed_kmh = 100.0
 dt = 0.002
-run_in = 2.0
+approach_length = 2.0
 tail = 0.1
 solver = "condensed"
 
@@ -57,7 +57,7 @@ kind = "sprung_mass"
 [run]
 speed_kmh = 3.6
 dt = 0.01
-run_in = 1.0
+approach_length = 1.0
 solver = "condensed"
 
 [irregularity]

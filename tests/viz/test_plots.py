@@ -44,7 +44,7 @@ def hand_result(n_vehicles=2, n_dof=31, text=SCENARIO, lateral=True):
     """A hand-made result: vehicle 1 on the bridge from 1 s to 3 s, vehicle 2 from 1.5 s
     to 3.5 s; vehicle 1's car body 2 mm below its static position in the middle."""
     t = np.arange(N_T) * DT
-    names = ("midspan_centre_uz", "midspan_centre_uy") if lateral else ("midspan_centre_uz",)
+    names = ("midspan_uz", "midspan_uy") if lateral else ("midspan_uz",)
     wave = np.sin(np.pi * np.clip(t - 1.0, 0.0, 2.5) / 2.5)
     disp = np.stack([-1.5e-3 * wave, 1e-4 * wave][:len(names)], axis=1)
     vehicle = np.zeros((N_T, n_vehicles, n_dof))
@@ -73,10 +73,10 @@ def legend_texts(fig):
 
 
 @pytest.mark.parametrize("name, label", [
-    ("midspan_centre_uz", "midspan vertical deflection, deck centre [mm]"),
-    ("midspan_centre_uy", "midspan lateral displacement, deck centre [mm]"),
+    ("midspan_uz", "midspan vertical deflection, deck centre [mm]"),
+    ("midspan_uy", "midspan lateral displacement, deck centre [mm]"),
+    ("midspan_centre_uz", "midspan vertical deflection, deck centre [mm]"),  # older files
     ("midspan_left_rail_uz", "midspan vertical deflection, under the left rail [mm]"),
-    ("midspan_uz", "midspan vertical deflection [mm]"),
     ("span2_mid_uz", "vertical deflection, midspan of span 2 [mm]"),
     ("deck_3_uz", "vertical deflection, deck point 3 [mm]"),
     ("quarter_span_ry", "rotation about y, quarter span [mrad]"),
@@ -128,7 +128,7 @@ def test_fig3_names_quantities_with_units_and_who_they_belong_to():
     assert titles[2] == "(c) vehicle 1: car-body vertical acceleration, centre [m/s²]"
     assert titles[3].startswith("(d) vehicle 1: car-body vertical displacement from its "
                                 "static position") and titles[3].endswith("[mm]")
-    assert "midspan_centre_uz" not in " ".join(titles + [ax.get_ylabel() for ax in axes])
+    assert "midspan_uz" not in " ".join(titles + [ax.get_ylabel() for ax in axes])
     assert [ax.get_ylabel() for ax in axes] == ["u_z [mm]", "P [kN]", "a_z [m/s²]",
                                                 "z_c - z_c0 [mm]"]
     assert axes[-1].get_xlabel() == "time [s]"
@@ -174,7 +174,7 @@ def test_fig3_lateral_panels_and_png(tmp_path):
     assert titles[5] == "(f) vehicle 1: car-body lateral acceleration, centre [m/s²]"
     assert "any of the 2 vehicles on the bridge (a, e)" in legend_texts(fig)
     missing = build_fig3(hand_result(lateral=False), lateral=True)
-    assert "no output point midspan_centre_uy" in missing.axes[4].texts[0].get_text()
+    assert "no output point midspan_uy" in missing.axes[4].texts[0].get_text()
     path = fig3(hand_result(), tmp_path / "fig3.png", title="x", lateral=True)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

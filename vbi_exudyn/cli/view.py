@@ -58,6 +58,7 @@ def load_solution(path: str | Path, n_ode2: int) -> dict:
 
 def command(args: argparse.Namespace) -> int:
     """Run ``vbi view``; returns the exit status."""
+    from exudyn import ConfigurationType
     from exudyn.utilities import SetSolutionState
 
     from vbi_exudyn.solvers.exudyn import build_exudyn_model, render_frame
@@ -76,8 +77,8 @@ def command(args: argparse.Namespace) -> int:
         times = solution["data"][:, 0]
         row = len(times) - 1 if args.time is None else int(np.argmin(np.abs(times
                                                                            - args.time)))
-        SetSolutionState(sim.mbs, solution, row)
-        render_frame(sim.SC, args.frame)
+        SetSolutionState(sim.mbs, solution, row, configuration=ConfigurationType.Visualization)
+        render_frame(sim.SC, args.frame, current=False)
         print(f"wrote {Path(args.frame).with_suffix('.png')} (t = {times[row]:g} s)")
         return 0
     from exudyn.interactive import SolutionViewer

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 import bridge_fem
+from bridge_fem.arch import ArchBridge
 from bridge_fem.modal import (
     BridgeDamping,
     ModalBridge,
@@ -39,13 +40,16 @@ from bridge_fem.modal import (
     modal_analysis,
 )
 from bridge_fem.model import FEModel
+from bridge_fem.simple import BeamBridge
 from vbi_exudyn._util.files import atomic_path
+from vbi_exudyn.errors import InputError
 
 __all__ = ["cache_dir", "model_key", "cached_modal_analysis"]
 
 
 def cache_dir() -> Path:
-    """The cache folder (created on first use)."""
+    """The cache folder: ``$VBI_CACHE_DIR`` if set, else ``~/.cache/vbi-exudyn`` (created
+    on the first write)."""
     return Path(os.environ.get("VBI_CACHE_DIR", Path.home() / ".cache" / "vbi-exudyn"))
 
 
@@ -77,20 +81,73 @@ def model_key(model: FEModel, **options: Any) -> str:
     return h.hexdigest()
 
 
-def cached_modal_analysis(model: FEModel, use_cache: bool = True,
+def _model_and_classes(model: FEModel | ArchBridge | BeamBridge
+                       ) -> tuple[FEModel, dict[str, Any]]:
+    """The FE model of ``model`` and the mode-classification options of its bridge (the
+    ones :mod:`vbi_exudyn.studies.build` passes, so that both share cache entries)."""
+    if isinstance(model, FEModel):
+        return model, {}
+    if isinstance(model, ArchBridge):
+        return model.model, dict(deck_nodes=model.deck_nodes.ravel(),
+                                 half_width=0.5 * model.params.width)
+    if isinstance(model, BeamBridge):
+        return model.model, dict(deck_nodes=model.deck_nodes)
+    raise InputError(f"model: must be an FEModel, ArchBridge or BeamBridge, got "
+                     f"{type(model).__name__}")
+
+
+def cached_modal_analysis(model: FEModel | ArchBridge | BeamBridge, use_cache: bool = True,
                           damping: BridgeDamping | None = None,
                           **options: Any) -> ModalBridge:
-    """:func:`bridge_fem.modal.modal_analysis` through the on-disk cache.
+    """The modes of a bridge (:func:`bridge_fem.modal.modal_analysis`) through the
+    on-disk cache: the eigen solution is computed once per model and options, later calls
+    (other scripts, sweep cases, scenario runs of the same bridge) load it.
 
-    ``damping`` (default: :class:`~bridge_fem.modal.RayleighDamping`, the paper's) is
-    applied to the cached basis on every load, so it is not part of the key.
+    Cache location: ``$VBI_CACHE_DIR`` if that variable is set, else
+    ``~/.cache/vbi-exudyn`` (:func:`cache_dir`); one ``modal-<SHA-256>.npz`` per entry,
+    keyed by the model, the options and the source of ``bridge_fem`` (module docstring).
+    Delete the folder to clear it; an unreadable entry is recomputed.
+
+    Parameters
+    ----------
+    model : FEModel, ArchBridge or BeamBridge
+        The FE model, or a bridge of :mod:`bridge_fem` (:func:`bridge_fem.arch.
+        build_arch_bridge`, :func:`bridge_fem.simple.simply_supported_beam`, a beam
+        file): its model, with the deck nodes (and for the arch half the deck width) for
+        the mode classes, as a scenario run passes them (the same cache entry).
+    use_cache : bool
+        False: solve without reading or writing the cache.
+    damping : BridgeDamping, optional
+        Applied to the basis on every call (not part of the key); default
+        :class:`~bridge_fem.modal.RayleighDamping`: ζ = 5 % on modes 1 and 2, the paper's.
+    **options
+        Of :func:`~bridge_fem.modal.modal_analysis`: ``n_modes`` (default 10),
+        ``f_max_hz`` (every mode up to this frequency [Hz]), ``deck_nodes``,
+        ``half_width`` [m] (given ones replace a bridge's), ``lumped_mass``.
+
+    Returns
+    -------
+    ModalBridge
+        Circular frequencies ω [rad/s], mass-normalised shapes Φ (Φᵀ M Φ = I:
+        kg^-1/2 on translations, kg^-1/2 m^-1 on rotations), damping ratios ζ [-] and the
+        mode classes.
 
     Raises
     ------
     FEModelError
         As :func:`~bridge_fem.modal.modal_analysis` (also for a damping that does not fit
         the basis, e.g. a Rayleigh mode number beyond it).
+    InputError
+        ``model`` is none of the three.
+
+    Examples
+    --------
+    >>> import vbi_exudyn as vbi
+    >>> arch = vbi.build_arch_bridge()
+    >>> modes = vbi.cached_modal_analysis(arch, n_modes=12)  # doctest: +SKIP
     """
+    model, classes = _model_and_classes(model)
+    options = {**classes, **options}
     damping = RayleighDamping() if damping is None else damping
     if not use_cache:
         return modal_analysis(model, damping=damping, **options)

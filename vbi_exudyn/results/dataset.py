@@ -7,7 +7,7 @@ Every array field is a data variable of the same name, with named dimensions, CF
 ``time``            the output times [s] (the ``time`` field itself)
 ``mode``            1-based mode number; coordinates ``mode_frequency_hz`` [Hz],
                     ``mode_damping_ratio`` [1], ``mode_class``
-``point``           output point names (e.g. ``midspan_centre_uz``); coordinates
+``point``           output point names (e.g. ``midspan_uz``); coordinates
                     ``point_dof`` (``ux`` .. ``rz``), ``point_unit`` (``m`` or ``rad``)
 ``member``          member output names (e.g. ``girder_mid_My``); ``member_unit``
 ``vehicle``         1-based vehicle number, front to rear
@@ -16,14 +16,20 @@ Every array field is a data variable of the same name, with named dimensions, CF
 ``direction``       ``y``, ``z``
 ``axle``            1-based axle (wheelset) of a vehicle
 ``side``            ``left`` (+y), ``right``
+``rail``            ``left`` (+y), ``right``: the two rails of the loaded track
+                    (only with the rail fields; a beam's one line twice)
+``rail_sample``     the samples along a rail line (the nodes of its rail table),
+                    positions ``rail_x`` [m]
 ==================  ===========================================================
 
 The attributes hold the provenance: ``solver``, ``scenario_text``, ``seed``, ``versions``
 and ``diagnostics`` (JSON), the train ``speed_kmh`` and ``train``, the ``irregularity``
 (read from the scenario text when there is one), ``bridge_span`` [m] and
-``Conventions``. :func:`result_dataset` builds it, :func:`dataset_result` gives the
-result back; the result file (:mod:`vbi_exudyn.results.file`) is this dataset written as
-netCDF-4/HDF5.
+``Conventions``. The rail fields (Φ along the rail lines, ``rail_*``) and the ``rail``
+coordinate are left out for a result that does not have them (read from a file written
+before they were stored). :func:`result_dataset` builds it, :func:`dataset_result` gives
+the result back; the result file (:mod:`vbi_exudyn.results.file`) is this dataset
+written as netCDF-4/HDF5.
 """
 from __future__ import annotations
 
@@ -34,10 +40,10 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from vbi_exudyn.results.result import Diagnostics, SimulationResult
+from vbi_exudyn.results.result import RAIL_FIELDS, Diagnostics, SimulationResult
 from vbi_exudyn.vehicles.dofs import DOF_LABELS
 
-__all__ = ["VARIABLES", "DIMENSIONS", "result_dataset", "dataset_result", "FORMAT"]
+__all__ = ["VARIABLES", "DIMENSIONS", "RAILS", "result_dataset", "dataset_result", "FORMAT"]
 
 #: the ``format`` attribute of a result dataset / file
 FORMAT = "vbi-exudyn result 2"
@@ -72,12 +78,26 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
                           "static wheel load on rigid rails"),
     "mode_frequency_hz": (("mode",), "Hz", "natural frequency of the mode"),
     "mode_damping_ratio": (("mode",), "1", "modal damping ratio"),
-    "point_mode_shapes": (("point", "mode"), "m kg-0.5 or rad kg-0.5 (point_unit)",
+    "point_mode_shapes": (("point", "mode"), "kg-0.5 or rad kg-0.5 m-1 (point_unit)",
                           "mode shapes at the output points (Phi rows)"),
+    "rail_x": (("rail", "rail_sample"), "m",
+               "position along the track of the rail-line samples (NaN: padding)"),
+    "rail_vertical_mode_shapes": (("rail", "rail_sample", "mode"), "kg-0.5",
+                                  "vertical displacement of the rail line per unit modal "
+                                  "coordinate (Phi)"),
+    "rail_vertical_mode_slopes": (("rail", "rail_sample", "mode"), "kg-0.5 m-1",
+                                  "x-derivative of rail_vertical_mode_shapes"),
+    "rail_lateral_mode_shapes": (("rail", "rail_sample", "mode"), "kg-0.5",
+                                 "lateral (+y) displacement of the rail line per unit "
+                                 "modal coordinate (Phi)"),
+    "rail_lateral_mode_slopes": (("rail", "rail_sample", "mode"), "kg-0.5 m-1",
+                                 "x-derivative of rail_lateral_mode_shapes"),
 }
 #: the fixed labels of dimensions
 DIMENSIONS = {"carbody_point": ("centre", "bogie1", "bogie2"), "direction": ("y", "z"),
               "side": ("left", "right")}
+#: the labels of the ``rail`` dimension (present with the rail fields only)
+RAILS = ("left", "right")
 #: variables a result may not know (empty arrays): left out of the dataset then
 _OPTIONAL = ("point_mode_shapes", "mode_frequency_hz", "mode_damping_ratio")
 #: vehicle DOF labels of the 2-DOF sprung mass (1-DOF: the first)
@@ -119,6 +139,7 @@ def result_dataset(result: SimulationResult) -> xr.Dataset:
     n_dof = np.asarray(result.vehicle_displacement).shape[2]
     n_modes = np.asarray(result.modal_displacement).shape[1]
     points = tuple(result.bridge_point_names)
+    has_rails = np.asarray(result.rail_x).size > 0
     data_vars = {}
     for name, (dims, units, long_name) in VARIABLES.items():
         if name == "time":
@@ -126,6 +147,8 @@ def result_dataset(result: SimulationResult) -> xr.Dataset:
         value = np.asarray(getattr(result, name))
         if name in _OPTIONAL and value.size == 0 and n_modes:
             continue                     # unknown (an older result): not stored
+        if name in RAIL_FIELDS and not has_rails:
+            continue
         data_vars[name] = (dims, value, {"units": units, "long_name": long_name})
     coords: dict[str, Any] = {
         "time": ("time", np.asarray(result.time),
@@ -144,6 +167,9 @@ def result_dataset(result: SimulationResult) -> xr.Dataset:
         "axle": ("axle", np.arange(1, n_a + 1), {"long_name": "axle of the vehicle"}),
         **{dim: (dim, np.array(labels, dtype=object)) for dim, labels in DIMENSIONS.items()},
     }
+    if has_rails:
+        coords["rail"] = ("rail", np.array(RAILS, dtype=object),
+                          {"long_name": "rail of the loaded track, left = +y"})
     if len(result.mode_class) == n_modes:
         coords["mode_class"] = ("mode", np.array(result.mode_class, dtype=object))
     attrs = {"format": FORMAT, "Conventions": "CF-1.8", "solver": result.solver,

@@ -13,25 +13,28 @@ variables are listed in docs/results-format.md. Written atomically
 
 Storage (:class:`ResultStorage`)
 --------------------------------
-By default every array is stored in full, float64, as computed. For sweeps with many
-cases a smaller file can be asked for: the time histories (:data:`HISTORY_FIELDS`, the
+By default every array is stored in full, float64, as computed. For long runs and sweeps
+with many cases a smaller file can be asked for: the time histories (:data:`HISTORY_FIELDS`, the
 arrays whose axis 0 is time, ``time`` included) keep every ``decimate``-th step,
 ``[::decimate]`` — steps 0, d, 2d, ...; the last computed step is kept only if its index
 is a multiple of ``d`` — and their float arrays are stored as float32 if asked
 (``time`` itself stays float64: it is one value per step, and the axis every history is
-located on). The other arrays (static wheel loads, mode frequencies and damping ratios)
-and the metadata are stored unchanged. The root attributes ``storage_dtype`` and
-``storage_decimate`` record the storage (also for the default), ``n_steps_computed``
-the number of time samples the solver produced (``len(result.time)`` before decimation,
-i.e. ``SimulationResult.n_steps + 1``). :func:`read_result` returns float64 arrays in
-every case (float32 values cast back, so they carry float32 rounding: about 7
-significant digits); :func:`read_storage` tells how a file was stored. The solver's
-:class:`~vbi_exudyn.results.result.Diagnostics` (``n_steps`` included) describe the run
-as computed, not as stored.
+located on). The other arrays (static wheel loads, mode frequencies and damping ratios,
+the mode shapes at the points and along the rails) and the metadata are stored
+unchanged. The root attributes ``storage_dtype`` and ``storage_decimate`` record the
+storage (also for the default), ``n_steps_computed`` the number of time samples the
+solver produced (``len(result.time)`` before decimation, i.e.
+``SimulationResult.n_steps + 1``). A single run asks for it in its scenario
+(``[output] result_dtype``, ``result_decimate``: :mod:`vbi_exudyn.studies.output_spec`).
+:func:`read_result` returns float64 arrays in every case (float32 values cast back, so
+they carry float32 rounding: about 7 significant digits); :func:`read_storage` tells how
+a file was stored. The solver's :class:`~vbi_exudyn.results.result.Diagnostics`
+(``n_steps`` included) describe the run as computed, not as stored.
 
 Files written before ``bridge_span``, ``mode_frequency_hz``, ``mode_damping_ratio``,
-``mode_class`` and the member forces were stored still read: those fields get their
-defaults (NaN, empty), and
+``mode_class``, the member forces, ``point_mode_shapes`` and the rail mode shapes
+(``rail_x``, ``rail_vertical_mode_shapes`` ...) were stored still read: those fields get
+their defaults (NaN, empty), and
 the checks that need them say they cannot run. Files written before the storage
 attributes read as the default storage (full, float64).
 """
@@ -49,7 +52,12 @@ import numpy as np
 from vbi_exudyn._util.files import atomic_path
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.results.dataset import result_dataset
-from vbi_exudyn.results.result import _NOT_TIME_AXIS, Diagnostics, SimulationResult
+from vbi_exudyn.results.result import (
+    _NOT_TIME_AXIS,
+    RAIL_FIELDS,
+    Diagnostics,
+    SimulationResult,
+)
 
 __all__ = ["HISTORY_FIELDS", "ResultStorage", "write_result", "read_result", "read_storage",
            "attr_scalar"]
@@ -60,7 +68,7 @@ _METADATA = ("solver", "bridge_point_names", "scenario_text", "seed", "versions"
 _ARRAY_FIELDS = tuple(f.name for f in fields(SimulationResult) if f.name not in _METADATA)
 #: array fields added after the first format: optional on reading (defaults when absent)
 _OPTIONAL_ARRAYS = ("mode_frequency_hz", "mode_damping_ratio", "member_force",
-                    "point_mode_shapes")
+                    "point_mode_shapes", *RAIL_FIELDS)
 #: The time-history array fields of a result (axis 0 is time; ``time`` first), in file
 #: order: the arrays that :class:`ResultStorage` decimates and may store as float32.
 HISTORY_FIELDS = tuple(name for name in _ARRAY_FIELDS if name not in _NOT_TIME_AXIS)

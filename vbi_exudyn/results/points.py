@@ -10,15 +10,32 @@ from vbi_exudyn.results.result import SimulationResult
 
 __all__ = ["MIDSPAN_POINTS", "midspan_point", "output_peaks", "point_unit"]
 
-#: The midspan output points of the problem builders, by preference: the arch's deck
-#: centre (:func:`~vbi_exudyn.problem.arch_problem`), the beam's midspan
-#: (:func:`~vbi_exudyn.problem.beam_problem`); each name ends in the DOF.
-MIDSPAN_POINTS = ("midspan_centre", "midspan")
+#: The stems of the deck-centre midspan output point, by preference (each name ends in
+#: the DOF, ``_uz`` / ``_uy``): ``midspan``, the name every problem builder gives it
+#: (:func:`~vbi_exudyn.problem.arch_problem`, :func:`~vbi_exudyn.problem.beam_problem`),
+#: then ``midspan_centre``, the arch's name in results written before the names were
+#: made the same on every bridge (old files keep their names: names are data).
+MIDSPAN_POINTS = ("midspan", "midspan_centre")
 
 
 def midspan_point(result: SimulationResult, dof: str = "uz") -> str:
-    """The name of the result's midspan output point of ``dof`` ("uz" or "uy"), e.g.
-    ``"midspan_centre_uz"``.
+    """The name of the result's deck-centre midspan output point of ``dof``.
+
+    The one place that looks the midspan point up by name: ``midspan_<dof>`` (every
+    bridge now), else ``midspan_centre_<dof>`` (an arch result written with the older
+    name, :data:`MIDSPAN_POINTS`).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A result (new or read from an old file).
+    dof : str
+        ``"uz"`` (vertical, default) or ``"uy"`` (lateral).
+
+    Returns
+    -------
+    str
+        The point's name, e.g. ``"midspan_uz"``.
 
     Raises
     ------

@@ -7,11 +7,11 @@ pure functions of a result in :mod:`vbi_exudyn.results.checks` (the code checks)
 """
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from importlib import metadata as importlib_metadata
 from types import MappingProxyType
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -100,9 +100,61 @@ class Diagnostics:
                    tuple(data.get("invalid_reasons", ())))
 
 
+#: the fields of Φ along the two rail lines (:func:`rail_mode_shapes`): positions first
+RAIL_FIELDS = ("rail_x", "rail_vertical_mode_shapes", "rail_vertical_mode_slopes",
+               "rail_lateral_mode_shapes", "rail_lateral_mode_slopes")
 #: array fields that are not time histories (no time axis 0)
 _NOT_TIME_AXIS = ("static_wheel_load", "mode_frequency_hz", "mode_damping_ratio",
-                  "point_mode_shapes")
+                  "point_mode_shapes", *RAIL_FIELDS)
+
+
+class RailModeShapes(TypedDict):
+    """The :data:`RAIL_FIELDS` of a result (:func:`rail_mode_shapes`)."""
+
+    rail_x: np.ndarray
+    rail_vertical_mode_shapes: np.ndarray
+    rail_vertical_mode_slopes: np.ndarray
+    rail_lateral_mode_shapes: np.ndarray
+    rail_lateral_mode_slopes: np.ndarray
+
+
+def rail_mode_shapes(tables: Sequence[Any]) -> RailModeShapes:
+    """The :data:`RAIL_FIELDS` of a result from the modal tables of the two rails.
+
+    Each table (a :class:`bridge_fem.track.ModalRailTable`: the deck's rail line under
+    one rail, cubic Hermite between its nodes) is sampled at its own nodes
+    (``table.x``): the vertical and lateral rail displacement per unit modal coordinate
+    and their x-derivatives there are the data the table interpolates, so the cubic
+    Hermite interpolation of the stored values and slopes gives the table's rows at any
+    x on the deck (to rounding).
+
+    Parameters
+    ----------
+    tables : sequence of two ModalRailTable
+        Left (+y) and right rail, with the same number of modes.
+
+    Returns
+    -------
+    RailModeShapes
+        ``rail_x`` (2, n_samples) [m] and the four (2, n_samples, n_modes) arrays
+        [1/√kg, 1/(√kg m)]; a rail with fewer nodes than the other is padded with NaN.
+    """
+    if len(tables) != 2:
+        raise InputError(f"rail_mode_shapes: need the left and the right rail table, got "
+                         f"{len(tables)}")
+    n_samples = max(np.asarray(t.x).size for t in tables)
+    n_modes = int(tables[0].n_modes)
+    x = np.full((2, n_samples), np.nan)
+    rows = np.full((4, 2, n_samples, n_modes), np.nan)
+    for k, table in enumerate(tables):
+        xs = np.asarray(table.x, dtype=float)
+        _, values = table.stacked(xs, "right", n_derivatives=2)  # (n, 2, 2 n_modes)
+        x[k, :xs.size] = xs
+        rows[:, k, :xs.size] = (values[:, 0, :n_modes], values[:, 1, :n_modes],
+                                values[:, 0, n_modes:], values[:, 1, n_modes:])
+    return RailModeShapes(rail_x=x, rail_vertical_mode_shapes=rows[0],
+                          rail_vertical_mode_slopes=rows[1],
+                          rail_lateral_mode_shapes=rows[2], rail_lateral_mode_slopes=rows[3])
 
 
 @dataclass(frozen=True, eq=False)
@@ -153,10 +205,22 @@ class SimulationResult:
         Class of each mode (:data:`bridge_fem.modal.MODE_CLASSES`: 'vertical', ...;
         empty when unknown).
     point_mode_shapes : (n_points, n_modes) array
-        Φ at the output points, per unit modal coordinate [m/√kg or rad/√kg], so that
+        Φ at the output points, per unit modal coordinate [1/√kg or rad/(√kg m)], so that
         ``bridge_displacement ≈ modal_displacement @ point_mode_shapes.T`` (exactly for a
         modal solver; the full-FE path's points are its nodal values, its q their modal
         projection); (0, 0) when unknown (files written before it was stored).
+    rail_x : (2, n_samples) array
+        Positions along the track [m] of the samples of the deck's rail line under the
+        left (+y, row 0) and the right rail (row 1): the nodes of the problem's rail
+        tables (``problem.track.left_table.x``; a beam bridge's one line twice); NaN pads
+        the rail with fewer nodes. (0, 0) when unknown (files written before it was
+        stored). Filled by :func:`rail_mode_shapes`.
+    rail_vertical_mode_shapes, rail_lateral_mode_shapes : (2, n_samples, n_modes) arrays
+        Vertical and lateral rail-line displacement per unit modal coordinate at
+        ``rail_x`` [1/√kg], so that the rail line is ``rail_vertical_mode_shapes[r] @ q``.
+    rail_vertical_mode_slopes, rail_lateral_mode_slopes : (2, n_samples, n_modes) arrays
+        Their x-derivatives [1/(√kg m)]: the cubic Hermite interpolation of values and
+        slopes between the samples is the problem's rail table (exact to rounding).
     member_force_names : tuple of str
         Names of the member outputs (section forces chosen in the scenario,
         :class:`~vbi_exudyn.problem.MemberOutput`), e.g. ``'girder_mid_My'``.
@@ -203,6 +267,11 @@ class SimulationResult:
     mode_damping_ratio: np.ndarray = field(default_factory=lambda: np.zeros(0))
     mode_class: tuple[str, ...] = ()
     point_mode_shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    rail_x: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    rail_vertical_mode_shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
+    rail_vertical_mode_slopes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
+    rail_lateral_mode_shapes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
+    rail_lateral_mode_slopes: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
     member_force_names: tuple[str, ...] = ()
     member_force_units: tuple[str, ...] = ()
     member_force: np.ndarray = None  # type: ignore[assignment]  # (n_t, 0) when None
@@ -236,6 +305,7 @@ class SimulationResult:
                             or shapes.shape[1] != np.asarray(self.modal_displacement).shape[1]):
             raise InputError(f"SimulationResult.point_mode_shapes: need shape ({n_points}, "
                              f"n_modes), got {shapes.shape}")
+        self._check_rails()
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, np.ndarray):
@@ -253,6 +323,24 @@ class SimulationResult:
         object.__setattr__(self, "bridge_point_names", tuple(self.bridge_point_names))
         object.__setattr__(self, "mode_class", tuple(str(c) for c in self.mode_class))
         object.__setattr__(self, "bridge_span", float(self.bridge_span))
+
+    def _check_rails(self) -> None:
+        """Rail fields as float arrays: all empty, or (2, n) and (2, n, n_modes)."""
+        rails = {name: np.asarray(getattr(self, name), dtype=float) for name in RAIL_FIELDS}
+        if all(a.size == 0 for a in rails.values()):
+            rails = {name: np.zeros((0,) * (2 if name == "rail_x" else 3))
+                     for name in RAIL_FIELDS}
+        else:
+            n_samples = rails["rail_x"].shape[-1] if rails["rail_x"].ndim == 2 else -1
+            n_modes = np.asarray(self.modal_displacement).shape[1]
+            for name, value in rails.items():
+                need = (2, n_samples) if name == "rail_x" else (2, n_samples, n_modes)
+                if value.shape != need or n_samples < 0:
+                    raise InputError(f"SimulationResult.{name}: need shape (2, n_samples"
+                                     f"{')' if name == 'rail_x' else ', n_modes)'} like the "
+                                     f"other rail fields, got {value.shape}")
+        for name, value in rails.items():
+            object.__setattr__(self, name, value)
 
     @property
     def n_steps(self) -> int:

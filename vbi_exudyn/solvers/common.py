@@ -31,7 +31,7 @@ from bridge_fem.statics import reduce
 from bridge_fem.track import ModalRailTable, RailFoundation
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import BRIDGE_DOFS, RailSegment, VBIProblem
-from vbi_exudyn.results.result import Diagnostics, SimulationResult
+from vbi_exudyn.results.result import Diagnostics, SimulationResult, rail_mode_shapes
 from vbi_exudyn.track.layout import ContactLayout
 from vbi_exudyn.vehicles.statics import constrained_statics
 
@@ -423,6 +423,7 @@ def assemble_result(problem: VBIProblem, layout: ContactLayout, blocks: VehicleB
         mode_damping_ratio=np.array(problem.bridge.zeta, dtype=float),
         mode_class=tuple(problem.bridge.mode_class),
         point_mode_shapes=modal_point_rows(problem),
+        **rail_mode_shapes((problem.track.left_table, problem.track.right_table)),
         scenario_text=problem.scenario_text, seed=problem.seed,
         wall_time=diagnostics.wall_time.get("integration", float("nan")),
         diagnostics=diagnostics)

@@ -22,12 +22,19 @@ damping keys (the Table 6.6 span defaults to the rails' x extent) or, with
 ``damping = "file"``, by the file's ``damping_ratio``; the problem is
 :func:`~vbi_exudyn.problem.modal_file_problem` (deck ends as for the other bridges).
 
-Run-in: the whole train stands on the rigid approach (length ``run_in``) at t = 0 on flat
-rails; the irregularity ramp starts at the first axle and must end before the bridge.
+Approach and run-in (two lengths, two names): at t = 0 the whole train stands on the rigid
+approach, of length ``[run] approach_length`` (older spelling ``run_in``, the same length;
+:mod:`~vbi_exudyn.studies.schema`), on flat rails: its LAST axle is ``approach_length``
+before the bridge start. The problem's :attr:`~vbi_exudyn.problem.VBIProblem.run_in` is
+the distance of the FIRST axle, ``approach_length - train length``. The default approach
+is the train length + the irregularity ramp + 1 s of travel
+(:data:`vbi_exudyn.defaults.SETTLE_TIME_S`; :func:`approach_length`); the irregularity
+ramp starts at the first axle and must end before the bridge, so the approach is at least
+the train length + the ramp length.
 
 Sizes (:mod:`vbi_exudyn._util.budget`) are checked from the scenario BEFORE the eigen
 solution and before anything proportional to the run is allocated: the step count and the
-result memory (naming ``[run] dt``, ``speed_kmh``, ``run_in`` or ``tail``, whichever makes
+result memory (naming ``[run] dt``, ``speed_kmh``, ``approach_length`` or ``tail``, whichever makes
 the run long), the irregularity table (``[irregularity] min_wavelength``), the mode shapes
 (``[bridge] n_modes``). The mode selection must give the Rayleigh anchor modes
 (``damping_modes``): too few modes below ``modes_cutoff_hz`` names ``modes_cutoff_hz``.
@@ -79,7 +86,7 @@ from vbi_exudyn.vehicles.train_files import load_train_file
 from vbi_exudyn.vehicles.trains import hslm_a, paper_train
 
 __all__ = ["build_problem", "check_problem_size", "build_train", "build_bridge", "bridge_damping",
-           "deck_length"]
+           "deck_length", "approach_length"]
 
 #: irregularity generated beyond the last contact position [m]
 _IRREGULARITY_MARGIN_M = 50.0
@@ -163,11 +170,13 @@ def bridge_damping(scenario: Scenario, model: FEModel, deck_nodes: np.ndarray) -
         raise InputError(f"{scenario.where}: {exc}") from None
 
 
-def _irregularity(scenario: Scenario, problem: VBIProblem, run_in: float) -> TrackIrregularity:
-    """The irregularity over the whole run, with its ramp from the first axle at t = 0."""
+def _irregularity(scenario: Scenario, problem: VBIProblem, approach: float
+                  ) -> TrackIrregularity:
+    """The irregularity over the whole run, with its ramp from the first axle at t = 0
+    (``approach``: the approach length [m], module docstring)."""
     where = scenario.where
-    x_start = problem.track.x_start - run_in             # rear axle at t = 0
-    ramp_start = problem.track.x_start - (run_in - problem.train_length)
+    x_start = problem.track.x_start - approach           # rear axle at t = 0
+    ramp_start = problem.track.x_start - (approach - problem.train_length)  # first axle
     if scenario.spectrum == "none":
         return no_irregularity()
     if scenario.spectrum == "csv":
@@ -190,12 +199,12 @@ def _irregularity(scenario: Scenario, problem: VBIProblem, run_in: float) -> Tra
     return irregularity.with_run_in_ramp(ramp_start, scenario.ramp_length)
 
 
-def _check_size(scenario: Scenario, train: AnyTrain, run_in: float, bridge_length: float,
+def _check_size(scenario: Scenario, train: AnyTrain, approach: float, bridge_length: float,
                 n_dof: int) -> None:
     """The size checks of the module docstring, from the scenario alone (no allocation)."""
     where = scenario.where
     v, dt = scenario.speed, scenario.dt
-    crossing = (run_in + bridge_length) / v
+    crossing = (approach + bridge_length) / v
     duration = crossing + scenario.tail
     n_steps = duration / dt
     offsets = np.atleast_2d(np.asarray(train.axle_offsets, dtype=float))
@@ -211,8 +220,8 @@ def _check_size(scenario: Scenario, train: AnyTrain, run_in: float, bridge_lengt
     if limit_steps or memory:
         if scenario.tail > 0.5 * duration:
             key = "tail"
-        elif run_in / v > 0.5 * duration and run_in > 1000.0:
-            key = "run_in"
+        elif approach / v > 0.5 * duration and approach > 1000.0:
+            key = scenario.approach_key
         elif duration > 3600.0:  # the crossing alone is long: the speed is tiny
             key = "speed_kmh"
         else:
@@ -220,11 +229,12 @@ def _check_size(scenario: Scenario, train: AnyTrain, run_in: float, bridge_lengt
         what = (f"more than the bound {MAX_STEPS} (vbi_exudyn._util.budget.MAX_STEPS)"
                 if limit_steps else memory)
         raise InputError(f"{where}: [run] {key}: dt = {dt:g} s over a {duration:.4g} s run "
-                         f"(run_in {run_in:.4g} m + {bridge_length:.4g} m bridge at "
+                         f"({scenario.approach_key} {approach:.4g} m + "
+                         f"{bridge_length:.4g} m bridge at "
                          f"{3.6 * v:.4g} km/h, tail {scenario.tail:g} s) is {n_steps:.4g} "
                          f"time steps: {what}")
     if scenario.spectrum not in ("none", "csv"):
-        length = run_in + bridge_length + 2 * 50.0 + v * scenario.tail
+        length = approach + bridge_length + 2 * 50.0 + v * scenario.tail
         n_intervals = length / (scenario.min_wavelength / 10.0)
         check_budget(f"the irregularity table ({n_intervals:.4g} samples over "
                      f"{length:.4g} m at 1/10 of the shortest wavelength)",
@@ -243,6 +253,30 @@ def _anchor_modes(damping: BridgeDamping) -> int:
     return 1
 
 
+def approach_length(scenario: Scenario, train: AnyTrain | None = None) -> float:
+    """The scenario's approach length [m] (module docstring): ``[run] approach_length``,
+    else the default, the train length + the irregularity ramp length + 1 s of travel.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario.
+    train : Train, SprungMassTrain or AxleLoads, optional
+        Its train (default: built from the scenario, :func:`build_train`).
+
+    Returns
+    -------
+    float
+        The distance of the LAST axle before the bridge start at t = 0 [m]; the problem's
+        ``run_in`` (the first axle's) is this minus the train length.
+    """
+    if scenario.approach_length is not None:
+        return scenario.approach_length
+    train = build_train(scenario) if train is None else train
+    return (_train_length(train) + scenario.ramp_length
+            + scenario.speed * defaults.SETTLE_TIME_S)
+
+
 def _sized_inputs(scenario: Scenario) -> tuple[AnyTrain, float, Any, dict[str, Any]]:
     """Train, run-in [m], FE bridge and its mode-class arguments of a scenario, with the
     run-in and size checks done (nothing large allocated yet)."""
@@ -250,15 +284,15 @@ def _sized_inputs(scenario: Scenario) -> tuple[AnyTrain, float, Any, dict[str, A
     train = build_train(scenario)
     train_length = _train_length(train)
     need = train_length + scenario.ramp_length
-    run_in = (need + scenario.speed * defaults.SETTLE_TIME_S if scenario.run_in is None
-              else scenario.run_in)
-    if run_in < need:
-        raise InputError(f"{where}: [run] run_in: {run_in:g} m is too short for this train "
+    approach = approach_length(scenario, train)
+    if approach < need:
+        raise InputError(f"{where}: [run] {scenario.approach_key}: {approach:g} m is too "
+                         f"short for this train "
                          f"({train_length:.1f} m) and the {scenario.ramp_length:g} m "
                          f"irregularity ramp; need >= {need:.1f} m")
     bridge, classes = _bridge(scenario)
-    _check_size(scenario, train, run_in, *_bridge_size(bridge, classes))
-    return train, run_in, bridge, classes
+    _check_size(scenario, train, approach, *_bridge_size(bridge, classes))
+    return train, approach, bridge, classes
 
 
 def _bridge(scenario: Scenario) -> tuple[Any, dict[str, Any]]:
@@ -294,10 +328,8 @@ def check_problem_size(scenario: Scenario) -> None:
         One line naming the file and the key.
     """
     train = build_train(scenario)
-    run_in = (_train_length(train) + scenario.ramp_length
-              + scenario.speed * defaults.SETTLE_TIME_S
-              if scenario.run_in is None else scenario.run_in)
-    _check_size(scenario, train, run_in, *_bridge_size(*_bridge(scenario)))
+    _check_size(scenario, train, approach_length(scenario, train),
+                *_bridge_size(*_bridge(scenario)))
 
 
 def _file_modes(scenario: Scenario, model_file: ModalModelFile
@@ -338,20 +370,20 @@ def _file_modes(scenario: Scenario, model_file: ModalModelFile
 
 
 def _modal_file_problem(scenario: Scenario, model_file: ModalModelFile, train: AnyTrain,
-                        run_in: float) -> VBIProblem:
+                        approach: float) -> VBIProblem:
     """:func:`build_problem` of ``type = "modal"``."""
     where = scenario.where
     cut, modal = _file_modes(scenario, model_file)
     options = dict(rail_transition_length=scenario.rail_transition,
                    rail_foundation=scenario.rail_foundation, tail_time=scenario.tail,
                    scenario_text=scenario.text, seed=scenario.seed,
-                   run_in=run_in - _train_length(train))
+                   run_in=approach - _train_length(train))
     try:
         problem = modal_file_problem(cut, modal, train, scenario.speed, scenario.dt,
                                      track=scenario.track, **options)
     except InputError as exc:
         raise InputError(f"{where}: [run] {exc}") from None
-    irregularity = _irregularity(scenario, problem, run_in)
+    irregularity = _irregularity(scenario, problem, approach)
     try:
         return replace(problem, irregularity=irregularity)
     except InputError as exc:
@@ -362,9 +394,9 @@ def build_problem(scenario: Scenario) -> VBIProblem:
     """The :class:`~vbi_exudyn.problem.VBIProblem` of a scenario (bridge, modes, train,
     irregularity with its run-in ramp, wind). Input problems raise one-line InputErrors."""
     where = scenario.where
-    train, run_in, bridge, classes = _sized_inputs(scenario)
+    train, approach, bridge, classes = _sized_inputs(scenario)
     if isinstance(bridge, ModalModelFile):
-        return _modal_file_problem(scenario, bridge, train, run_in)
+        return _modal_file_problem(scenario, bridge, train, approach)
     train_length = _train_length(train)
     selection = (dict(n_modes=scenario.n_modes) if scenario.n_modes is not None
                  else dict(n_modes=None, f_max_hz=scenario.modes_cutoff_hz))
@@ -394,7 +426,7 @@ def build_problem(scenario: Scenario) -> VBIProblem:
     options = dict(rail_transition_length=scenario.rail_transition,
                    rail_foundation=scenario.rail_foundation, tail_time=scenario.tail,
                    scenario_text=scenario.text, seed=scenario.seed,
-                   run_in=run_in - train_length)
+                   run_in=approach - train_length)  # the first axle's distance
     try:
         if scenario.bridge_type == "arch":
             problem = arch_problem(bridge, modal, train, scenario.speed, scenario.dt,
@@ -403,7 +435,7 @@ def build_problem(scenario: Scenario) -> VBIProblem:
             problem = beam_problem(bridge, modal, train, scenario.speed, scenario.dt, **options)
     except InputError as exc:
         raise InputError(f"{where}: [run] {exc}") from None
-    irregularity = _irregularity(scenario, problem, run_in)
+    irregularity = _irregularity(scenario, problem, approach)
     try:
         problem = replace(problem, irregularity=irregularity)
     except InputError as exc:

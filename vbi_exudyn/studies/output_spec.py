@@ -7,6 +7,15 @@ Format (documented with the other tables in :mod:`vbi_exudyn.studies.schema`)::
     static_correction = true    # member forces of a modal solver get the static
                                 #   correction of the truncated modes       [true]
                                 #   (vbi_exudyn.solvers.common.member_force_terms)
+    result_dtype = "float64"    # results.h5 of the run stores its time histories as
+                                #   "float64" or "float32" (about 7 digits, half the
+                                #   size; time itself stays float64)      ["float64"]
+    result_decimate = 1         # ... keeping every n-th time step, [::n] from step 0
+                                #   (>= 1; summary.json and fig3 use every step)    [1]
+                                #   vbi_exudyn.results.file.ResultStorage; the file
+                                #   records both (storage_dtype, storage_decimate).
+                                #   vbi sweep stores by its own [sweep] result_dtype
+                                #   and result_decimate instead
 
     [[output.point]]            # a deck point (any number of them)
     name = "quarter"            # required: letters, digits, "_"; the result's points are
@@ -39,6 +48,8 @@ sections are exact positions along their element. Both need the FE mesh: a ``typ
 points or members are refused with it. The member forces are those of the train (and the
 wind) on the unloaded bridge: add the dead-load effects of your static analysis.
 
+The two storage keys need no FE mesh (they are allowed with a ``type = "modal"`` bridge).
+
 Errors are one line naming the file, the table entry and the key; entries are checked
 against the FE model before the modal analysis (:func:`locate_outputs`).
 """
@@ -55,14 +66,17 @@ import numpy as np
 from bridge_fem.errors import FEModelError
 from bridge_fem.member_forces import SECTION_COMPONENTS, element_at
 from bridge_fem.model import DOF_NAMES, FEModel
-from vbi_exudyn._util.checks import check_integer, check_keys, check_number
+from vbi_exudyn._util.checks import check_choice, check_integer, check_keys, check_number
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import BridgePoint, MemberOutput, VBIProblem, member_output
+from vbi_exudyn.results.file import ResultStorage
 
 __all__ = ["PointSpec", "MemberSpec", "OutputSpec", "parse_outputs", "LocatedOutputs",
            "locate_outputs", "problem_outputs"]
 
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+#: the values of ``[output] result_dtype``
+_RESULT_DTYPES = ("float64", "float32")
 
 
 @dataclass(frozen=True)
@@ -96,6 +110,9 @@ class OutputSpec:
     points: tuple[PointSpec, ...] = ()
     members: tuple[MemberSpec, ...] = ()
     static_correction: bool = True
+    #: how the run's results.h5 stores its time histories (``result_dtype``,
+    #: ``result_decimate``)
+    storage: ResultStorage = ResultStorage()
 
     @property
     def empty(self) -> bool:
@@ -140,12 +157,18 @@ def parse_outputs(table: Any, where: str) -> OutputSpec:
     :class:`OutputSpec`; each problem one :class:`InputError` line."""
     if not isinstance(table, dict):
         raise InputError(f"{where}: [output]: must be a table")
-    check_keys(table, (), ("point", "member", "static_correction"),
+    check_keys(table, (), ("point", "member", "static_correction", "result_dtype",
+                           "result_decimate"),
                lambda key: f"{where}: [output] {key}")
     correction = table.get("static_correction", True)
     if not isinstance(correction, bool):
         raise InputError(f"{where}: [output] static_correction: must be true or false, "
                          f"got {correction!r}")
+    storage = ResultStorage(
+        check_choice(table.get("result_dtype", "float64"), _RESULT_DTYPES,
+                     f"{where}: [output] result_dtype"),
+        check_integer(table.get("result_decimate", 1), f"{where}: [output] result_decimate",
+                      1))
     points = []
     for k, entry in enumerate(_entries(table, "point", where)):
         at = f"{where}: [[output.point]] {k + 1}"
@@ -190,7 +213,7 @@ def parse_outputs(table: Any, where: str) -> OutputSpec:
         if twice:
             raise InputError(f"{where}: [[output.{kind}]]: the name {twice[0]!r} is given "
                              "twice")
-    return OutputSpec(tuple(points), tuple(members), correction)
+    return OutputSpec(tuple(points), tuple(members), correction, storage)
 
 
 @dataclass(frozen=True)

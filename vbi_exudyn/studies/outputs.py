@@ -23,6 +23,7 @@ removed first), so a folder with a summary.json holds a complete run.
 """
 from __future__ import annotations
 
+import tomllib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -71,13 +72,28 @@ def invalid_reasons(result: SimulationResult) -> tuple[str, ...]:
     return tuple(reasons)
 
 
-def run_summary(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
+def _has_wind(scenario_text: str) -> bool:
+    """True when a result's scenario text has a ``[wind]`` table with ``mean_speed`` > 0
+    (:attr:`Scenario.has_wind` of that text; False without text or for text that is not
+    TOML)."""
+    try:
+        wind = tomllib.loads(scenario_text).get("wind", {}) if scenario_text.strip() else {}
+    except tomllib.TOMLDecodeError:
+        return False
+    speed = wind.get("mean_speed", 0.0) if isinstance(wind, dict) else 0.0
+    return isinstance(speed, (int, float)) and speed > 0
+
+
+def run_summary(scenario: Scenario | None, result: SimulationResult) -> dict[str, Any]:
     """The content of ``summary.json``: provenance, wall time, ``"valid"`` and
     ``"invalid_reasons"`` (:func:`invalid_reasons`), solver diagnostics, the check table
     (``"checks"``) and the contact events (``"contact_events"``) of
-    :func:`~vbi_exudyn.results.safety.safety_summary`."""
+    :func:`~vbi_exudyn.results.safety.safety_summary`. ``"scenario"`` is the scenario's
+    path (``"None"`` for a scenario from text), null without a scenario (a problem built
+    in Python); everything else comes from the result."""
     reasons = invalid_reasons(result)
-    return {"scenario": str(scenario.path), "solver": result.solver, "seed": result.seed,
+    where = None if scenario is None else str(scenario.path)
+    return {"scenario": where, "solver": result.solver, "seed": result.seed,
             "steps": result.n_steps, "simulated_time": float(result.time[-1]),
             "wall_time": result.wall_time, "versions": result.versions,
             "valid": not reasons, "invalid_reasons": list(reasons),
@@ -86,14 +102,47 @@ def run_summary(scenario: Scenario, result: SimulationResult) -> dict[str, Any]:
             "diagnostics": result.diagnostics.as_dict()}
 
 
-def write_run_outputs(out_dir: str | Path, scenario: Scenario, result: SimulationResult,
-                      extra: Callable[[Path], list[Path]] | None = None) -> dict[str, Any]:
+def write_run_outputs(out_dir: str | Path, scenario: Scenario | None,
+                      result: SimulationResult,
+                      extra: Callable[[Path], list[Path]] | None = None, *,
+                      title: str | None = None) -> dict[str, Any]:
     """Write :data:`RUN_FILES` into ``out_dir`` (created); returns the summary.
 
-    fig3.png has the lateral panels of the paper's Fig. 6 when the scenario has wind.
+    results.h5 is stored as the scenario's ``[output] result_dtype`` and
+    ``result_decimate`` ask (default: float64, every step; fig3 and the summary use the
+    full result). fig3.png has the lateral panels of the paper's Fig. 6 when the scenario
+    has wind.
     ``extra(out_dir)`` writes further files (returning their paths) before summary.json,
     which is written last (module docstring: a folder with a summary.json is complete).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        The output folder (created).
+    scenario : Scenario or None
+        The run's scenario, or None for a problem built in Python (e.g. by
+        :func:`~vbi_exudyn.problem.beam_problem`); then what the scenario gives is taken
+        from the result: the summary's ``"scenario"`` is null, results.h5 is stored at the
+        default (float64, every step), and fig3 has the wind panels when
+        ``result.scenario_text`` has a ``[wind]`` table with a mean speed > 0 [m/s].
+    result : SimulationResult
+        The solved run.
+    extra : callable, optional
+        Writes further files into the folder, ``extra(out_dir) -> list of paths``.
+    title : str, optional
+        First line of fig3's title (default ``"<scenario name> (<solver>)"``; without a
+        scenario, "VBI run"; :func:`~vbi_exudyn.viz.plots.fig3_title`).
+
+    Returns
+    -------
+    dict
+        The summary (:func:`run_summary`) as written to summary.json.
     """
+    storage = None if scenario is None else scenario.outputs.storage
+    if title is None:
+        title = "" if scenario is None else f"{scenario.name} ({result.solver})"
+    lateral = (_has_wind(result.scenario_text) if scenario is None
+               else scenario.has_wind)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     summary = run_summary(scenario, result)
@@ -101,9 +150,8 @@ def write_run_outputs(out_dir: str | Path, scenario: Scenario, result: Simulatio
     written: list[Path] = []
     try:
         marker.unlink(missing_ok=True)  # an earlier run's: this folder is now incomplete
-        written.append(write_result(out_dir / "results.h5", result))
-        fig3(result, out_dir / "fig3.png", title=f"{scenario.name} ({result.solver})",
-             lateral=scenario.has_wind)
+        written.append(write_result(out_dir / "results.h5", result, storage))
+        fig3(result, out_dir / "fig3.png", title=title, lateral=lateral)
         written.append(out_dir / "fig3.png")
         if extra is not None:
             written += extra(out_dir)

@@ -80,10 +80,16 @@ Format (all tables optional unless marked; defaults in brackets)::
     [run]                       # required
     speed_kmh = 300.0           # required, 0 < speed_kmh <= 1000 (rail record 574.8)
     dt = 0.001                  # time step [s]                                 [0.001]
-    run_in = 400.0              # rigid approach on which the whole train stands at t = 0
-                                #   [m] [train length + ramp length + 1 s of travel]; at
-                                #   least train length + ramp length: every axle starts on
-                                #   flat rails and the ramp ends before the bridge
+    approach_length = 400.0     # length of the rigid approach on which the WHOLE train
+                                #   stands at t = 0 [m]: the distance from the LAST axle
+                                #   to the bridge start [train length + ramp length + 1 s
+                                #   of travel]; at least train length + ramp length: every
+                                #   axle starts on flat rails and the ramp ends before the
+                                #   bridge. The first axle starts approach_length - train
+                                #   length before the bridge: that is VBIProblem.run_in.
+                                #   run_in is the older spelling of this key (the same
+                                #   length; deprecated, a FutureWarning); giving both is
+                                #   an error
     tail = 0.0                  # free vibration after the train leaves [s]     [0.0]
     solver = "exudyn"           # a registered solver: "exudyn" | "condensed"  ["exudyn"]
     spectral_radius = 0.9       # short for [solver.exudyn] spectral_radius     [0.9]
@@ -141,7 +147,11 @@ A ``[solver.<name>]`` table exists for every registered solver
 (:data:`vbi_exudyn.solvers.METHODS`); its keys are the fields of that solver's options
 dataclass, validated by its ``from_mapping``. Only the options of the solver that runs
 are used, but every table is validated. ``[run] spectral_radius`` is the older spelling of
-``[solver.exudyn] spectral_radius``; giving both is an error.
+``[solver.exudyn] spectral_radius``; giving both is an error. ``[run] run_in`` is the
+older spelling of ``[run] approach_length`` (the same length, measured from the last axle;
+accepted with a FutureWarning, both is an error): not the
+:attr:`~vbi_exudyn.problem.VBIProblem.run_in` of the Python API, which is measured from
+the first axle (``run_in = approach_length - train length``).
 
 With wind the bridge starts in static equilibrium under the steady wind (both solvers);
 the deck load acts on the deck centre line (arch) or the beam line.
@@ -160,6 +170,7 @@ from __future__ import annotations
 import json
 import re
 import tomllib
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from functools import partial
@@ -207,7 +218,8 @@ _TABLES = {
                     "damping_modes", "damping_frequencies", "damping_ratio", "material",
                     "span")),
     "train": ((), ("kind", "vehicle", "n_vehicles", "hslm", "train")),
-    "run": (("speed_kmh",), ("dt", "run_in", "tail", "solver", "spectral_radius")),
+    "run": (("speed_kmh",), ("dt", "approach_length", "run_in", "tail", "solver",
+                             "spectral_radius")),
     "irregularity": ((), ("spectrum", "seed", "min_wavelength", "max_wavelength",
                           "ramp_length", "file", "vertical_scale", "alignment_scale",
                           "cross_level_scale")),
@@ -360,8 +372,18 @@ class Scenario:
         train file; None with the other kinds.
     speed : float
         [m/s] (from ``speed_kmh``).
-    dt, run_in, tail : float
-        [s], [m], [s]; ``run_in`` None means the default.
+    dt, tail : float
+        Time step [s]; free vibration after the train leaves [s].
+    approach_length : float or None
+        ``[run] approach_length`` (or its older spelling ``run_in``): the rigid approach
+        on which the whole train stands at t = 0, from the last axle to the bridge start
+        [m]; None means the default (train length + ramp length + 1 s of travel,
+        :mod:`vbi_exudyn.studies.build`). The problem's
+        :attr:`~vbi_exudyn.problem.VBIProblem.run_in`, the first axle's distance, is this
+        minus the train length.
+    approach_key : str
+        The key the file gave it under, ``"approach_length"`` or ``"run_in"`` (for
+        messages).
     solver : str
         The registered solver that runs the scenario.
     options : tuple of (str, SolverOptions)
@@ -393,7 +415,7 @@ class Scenario:
     hslm: int
     speed: float
     dt: float
-    run_in: float | None
+    approach_length: float | None
     tail: float
     solver: str
     spectrum: str
@@ -409,6 +431,7 @@ class Scenario:
     bridge_file: Path | None = None
     train: str | None = None
     outputs: OutputSpec = OutputSpec()
+    approach_key: str = "approach_length"
 
     @property
     def name(self) -> str:
@@ -462,6 +485,29 @@ def _solver_options(data: dict, run: dict, where: str,
         values[name][key] = run[key]
     return tuple((name, METHODS[name].Options.from_mapping(
         table, where=f"{where}: [solver.{name}]")) for name, table in values.items())
+
+
+#: the older spelling of ``[run] approach_length`` (the same length; deprecated)
+_OLD_APPROACH_KEY = "run_in"
+
+
+def _approach_length(run: dict, where: str, at: Callable[[str, str], str]
+                     ) -> tuple[str, float | None]:
+    """``[run] approach_length`` [m] (None: the default) and the key it was given under;
+    the older spelling ``run_in`` means the same length and warns (FutureWarning)."""
+    given = [key for key in ("approach_length", _OLD_APPROACH_KEY) if key in run]
+    if len(given) == 2:
+        raise InputError(f"{at('run', _OLD_APPROACH_KEY)}: the older spelling of "
+                         "approach_length, which is also given; give approach_length only")
+    if not given:
+        return "approach_length", None
+    key = given[0]
+    if key == _OLD_APPROACH_KEY:
+        warnings.warn(f"{where}: [run] run_in is deprecated: write approach_length (the "
+                      "same length, from the last axle to the bridge start [m]; "
+                      "VBIProblem.run_in is the FIRST axle's distance)", FutureWarning,
+                      stacklevel=3)
+    return key, check_number(run[key], "nonnegative", at("run", key))
 
 
 def parse_scenario(text: str, path: Path | None = None) -> Scenario:
@@ -541,9 +587,7 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
     csv_file = resolve("irregularity", "file")
     if spectrum == "csv" and csv_file is None:
         raise InputError(f"{at('irregularity', 'file')}: required with spectrum = 'csv'")
-    run_in = r.get("run_in")
-    if run_in is not None:
-        run_in = check_number(run_in, "nonnegative", at("run", "run_in"))
+    approach_key, approach_length = _approach_length(r, where, at)
     solver = check_choice(r.get("solver", defaults.SOLVER), tuple(METHODS), at("run", "solver"))
     options = _solver_options(data, r, where, at)
     min_wavelength = check_number(irr.get("min_wavelength", defaults.MIN_WAVELENGTH_M),
@@ -563,7 +607,7 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
         hslm=hslm,
         speed=_speed(r["speed_kmh"], at("run", "speed_kmh")) / 3.6,
         dt=check_number(r.get("dt", defaults.DT_S), "positive", at("run", "dt")),
-        run_in=run_in,
+        approach_length=approach_length, approach_key=approach_key,
         tail=check_number(r.get("tail", 0.0), "nonnegative", at("run", "tail")),
         solver=solver,
         spectrum=spectrum, seed=seed,

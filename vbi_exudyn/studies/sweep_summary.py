@@ -118,7 +118,8 @@ _FROM_ROW = {
 }
 #: Units of the numeric scenario keys (CSV headers).
 KEY_UNITS = {
-    "run.speed_kmh": "km/h", "run.dt": "s", "run.run_in": "m", "run.tail": "s",
+    "run.speed_kmh": "km/h", "run.dt": "s", "run.run_in": "m", "run.approach_length": "m",
+    "run.tail": "s",
     "bridge.modes_cutoff_hz": "Hz", "bridge.rail_transition": "m",
     "irregularity.min_wavelength": "m", "irregularity.max_wavelength": "m",
     "irregularity.ramp_length": "m", "wind.mean_speed": "m/s", "wind.deck_height": "m",

@@ -400,6 +400,14 @@ def generate_irregularity(spectrum: str | TrackSpectrum, *, x_begin_m: float, le
                           table_spacing_m: float | None = None) -> TrackIrregularity:
     """Random vertical profile, alignment and cross-level from a spectrum.
 
+    A sample of the three track irregularities (r_v, r_a, r_c [m], module docstring for
+    signs) over ``[x_begin_m, x_begin_m + length_m]`` of the track coordinate x [m] (the
+    x of the bridge model: the deck starts at ``problem.track.x_start``). For a problem
+    (``VBIProblem(irregularity=...)``, :func:`~vbi_exudyn.problem.arch_problem`) the
+    range must cover every contact position of the run, ``problem.contact_x_range``; fade
+    it in with :meth:`TrackIrregularity.with_run_in_ramp` so that the run starts on a
+    perfect track (in static equilibrium), as a scenario run does.
+
     Parameters
     ----------
     spectrum : str or TrackSpectrum
@@ -427,6 +435,19 @@ def generate_irregularity(spectrum: str | TrackSpectrum, *, x_begin_m: float, le
     Returns
     -------
     TrackIrregularity
+        r [m], r' [-] and r'' [1/m] of each direction at any x of the range
+        (:meth:`TrackIrregularity.evaluate`).
+
+    Raises
+    ------
+    InputError
+        An unknown spectrum name or an invalid number (one line naming the argument).
+
+    Examples
+    --------
+    >>> import vbi_exudyn as vbi
+    >>> r = vbi.generate_irregularity("german_low", x_begin_m=-300.0, length_m=600.0,
+    ...                               seed=1).with_run_in_ramp(-300.0, 50.0)
     """
     spectrum = resolve_spectrum(spectrum)
     min_wavelength_m, max_wavelength_m = check_band(min_wavelength_m, max_wavelength_m)

@@ -32,9 +32,10 @@ _POINT_DOFS = {"ux": ("longitudinal displacement", "mm", 1e3),
                "ry": ("rotation about y", "mrad", 1e3),
                "rz": ("rotation about z", "mrad", 1e3)}
 
-#: where on the cross-section a ``midspan_<where>`` point is
-_MIDSPAN_WHERE = {"": "", "centre": "deck centre", "left_rail": "under the left rail",
-                  "right_rail": "under the right rail"}
+#: where on the cross-section a ``midspan_<where>`` point is: ``midspan_uz`` is the deck
+#: centre on every bridge (``midspan_centre_uz``: the arch's name in older result files)
+_MIDSPAN_WHERE = {"": "deck centre", "centre": "deck centre",
+                  "left_rail": "under the left rail", "right_rail": "under the right rail"}
 
 #: colours of fig3's shading: vehicle 1 on the bridge, any vehicle on the bridge
 _BAND_VEHICLE1, _BAND_TRAIN = "tab:orange", "tab:gray"
@@ -47,7 +48,8 @@ _FIG3_LEGEND_HEIGHT = 0.45
 def point_label(name: str, unit: bool = True) -> str:
     """A reader's label of a bridge output point, from its name.
 
-    ``"midspan_centre_uz"`` -> ``"midspan vertical deflection, deck centre [mm]"``,
+    ``"midspan_uz"`` -> ``"midspan vertical deflection, deck centre [mm]"`` (also
+    ``"midspan_centre_uz"``, the arch's name in older result files),
     ``"midspan_left_rail_uy"`` -> ``"midspan lateral displacement, under the left rail
     [mm]"``, ``"span2_mid_uz"`` -> ``"vertical deflection, midspan of span 2 [mm]"``,
     ``"deck_3_uz"`` -> ``"vertical deflection, deck point 3 [mm]"``. A name without a

@@ -150,12 +150,12 @@ class DeckGraphics:
 
     def graphics(self, q: np.ndarray) -> list[dict[str, Any]]:
         """Exudyn graphics data of the bridge for modal coordinates q, with the
-        deformation scale written above the bridge's start."""
+        deformation scale written below the bridge's start."""
         p = self.points(q)
-        top = float(self.reference[:, 2].max())
+        low = self.reference.min(axis=0)
         span = float(np.ptp(self.reference[:, 0]))
         out: list[dict[str, Any]] = [gfx.Text(
-            [float(self.reference[:, 0].min()), 0.0, top + 0.05 * span],
+            [float(low[0]), float(low[1]), float(low[2]) - 0.08 * span],
             f"bridge deformation x {self.scale:g}", color=_COLOURS["text"])]
         if self._triangles.size:
             out.append(gfx.FromPointsAndTrigs(p, self._triangles, color=_COLOURS["shell"]))
@@ -197,7 +197,7 @@ def configure_scene(SC: Any, problem: VBIProblem) -> None:
     vs.view0.window.renderWindowSize = [1280, 720]
     # camera: from -y and above (Tait-Bryan x-y-z angles); the scene fitted to the bridge
     # and the train at the start
-    vs.openGL.advanced.initialModelRotation = _rotation(-1.15, 0.0, -0.35)
+    vs.openGL.advanced.initialModelRotation = _rotation(1.15, 0.0, -0.35)
     vs.general.autoFitScene = True
 
 
@@ -211,9 +211,10 @@ def _rotation(rx: float, ry: float, rz: float) -> list[list[float]]:
     return (Rx @ Ry @ Rz).tolist()
 
 
-def render_frame(SC: Any, path: str | Path, timeout: float = 10.0) -> np.ndarray:
-    """Render the current state of the (first) system of ``SC`` to a PNG file, the view
-    fitted to the scene, and return the image as an (height, width, 3) uint8 array.
+def render_frame(SC: Any, path: str | Path, timeout: float = 10.0,
+                 current: bool = True) -> np.ndarray:
+    """Render the state of the (first) system of ``SC`` to a PNG file, the view fitted to
+    the scene, and return the image as an (height, width, 3) uint8 array.
 
     Starts Exudyn's renderer (an OpenGL window: needs a display, e.g. Xvfb) if it is
     not running, and stops it again if it started it.
@@ -225,6 +226,10 @@ def render_frame(SC: Any, path: str | Path, timeout: float = 10.0) -> np.ndarray
         PNG file to write (".png" added if missing).
     timeout : float
         Seconds to wait for the renderer to start.
+    current : bool
+        Draw the current state (e.g. after a run; :func:`show_current_state`); False:
+        the visualisation state as it was set (e.g. by ``exudyn.utilities.
+        SetSolutionState(..., configuration=ConfigurationType.Visualization)``).
     """
     path = Path(path).with_suffix(".png")
     vs = SC.visualizationSettings
@@ -232,7 +237,8 @@ def render_frame(SC: Any, path: str | Path, timeout: float = 10.0) -> np.ndarray
     vs.exportImages.saveImageFormat = "PNG"
     vs.exportImages.saveImageSingleFile = True
     vs.general.rendererStartupTimeout = int(1000 * timeout)   # [ms]
-    show_current_state(SC.GetSystem(0))
+    if current:
+        show_current_state(SC.GetSystem(0))
     started = not SC.renderer.IsActive()
     if started and not SC.renderer.Start():
         raise RuntimeError("Exudyn's renderer did not start (no display?)")
