@@ -45,6 +45,9 @@ _LAZY = {
     "load_irregularity_csv": "vbi_exudyn.track.irregularity",
     "no_irregularity": "vbi_exudyn.track.irregularity",
     "solve": "vbi_exudyn.solvers",
+    "build_exudyn_model": "vbi_exudyn.solvers.exudyn",
+    "ExudynOptions": "vbi_exudyn.solvers.exudyn",
+    "CondensedOptions": "vbi_exudyn.solvers.condensed",
     "METHODS": "vbi_exudyn.solvers",
     "SimulationResult": "vbi_exudyn.results.result",
     "Diagnostics": "vbi_exudyn.results.result",
@@ -73,6 +76,7 @@ __all__ = [
     "run_scenario",
     "solve_scenario", "write_run_outputs",
     "VBIProblem", "arch_problem", "beam_problem", "solve", "METHODS",
+    "build_exudyn_model", "ExudynOptions", "CondensedOptions",
     "paper_train", "build_arch_bridge", "arch_modal_analysis", "cached_modal_analysis",
     "TrackIrregularity", "generate_irregularity", "load_irregularity_csv", "no_irregularity",
     "SimulationResult", "Diagnostics", "midspan_point", "read_result", "write_result",
@@ -93,6 +97,8 @@ if TYPE_CHECKING:  # the same names for type checkers and IDEs
     from vbi_exudyn.results.result import Diagnostics, SimulationResult
     from vbi_exudyn.results.safety import contact_events, safety_summary
     from vbi_exudyn.solvers import METHODS, solve
+    from vbi_exudyn.solvers.condensed import CondensedOptions
+    from vbi_exudyn.solvers.exudyn import ExudynOptions, build_exudyn_model
     from vbi_exudyn.studies.build import build_problem
     from vbi_exudyn.studies.outputs import write_run_outputs
     from vbi_exudyn.studies.run import run_scenario, solve_scenario

@@ -31,6 +31,10 @@ EXAMPLES = {
         (r"^quantity\s+peak condensed\s+peak exudyn",
          r"^midspan deflection \(midspan_uz\): peak [\d.]+ mm \(exudyn\), largest "
          r"difference \S+ mm \((?P<percent>[\d.]+)% of the peak\)$")),
+    "exudyn_model.py": (
+        ("solution.txt",),
+        (r"^vehicle 1 car body: x from (?P<x0>-?[\d.]+) m to (?P<x1>-?[\d.]+) m in ",
+         r"^peak midspan deflection: [\d.]+ mm$", r"^wrote .*solution\.txt$")),
     "speed_study.py": (
         ("speed_study.csv",),
         (r"^\s+speed_kmh\s+deflection_mm\s+deck_acceleration_m_s2\s+wheel_unloading$",
@@ -73,6 +77,8 @@ def test_example_runs_quick(script, tmp_path):
         assert all(float(value) > 0 for value in found.values()), found
     if script == "compare_solvers.py":
         assert float(found["percent"]) < 1.0  # the solvers agree on the deflection
+    if script == "exudyn_model.py":   # the car body crossed the 25 m beam
+        assert float(found["x0"]) < 0.0 < 25.0 < float(found["x1"]), found
     if script == "speed_study.py":
         lines = (out_dir / "speed_study.csv").read_text().splitlines()
         assert lines[0].split(",")[0] == "speed_kmh" and len(lines) == 3
