@@ -90,3 +90,32 @@ def test_view_of_another_models_file_exits_2(solution_run, tmp_path):
                          capture_output=True, text=True, timeout=240, env=env)
     assert run.returncode == 2, run.stderr[-2000:]
     assert "coordinate columns" in run.stderr and "Traceback" not in run.stderr
+
+
+RENDER_WRAPPER = """
+import sys
+import exudyn as exu
+calls = []
+# the two waits for a person at the window (space to start, close at the end)
+exu.MainSystem.WaitForUserToContinue = lambda self, *a, **k: calls.append("start")
+exu.SystemContainer.WaitForRenderEngineStopFlag = lambda self, *a, **k: calls.append("end")
+from vbi_exudyn.cli import main
+code = main(sys.argv[1:])
+print("waited:", ",".join(calls))
+sys.exit(code)
+"""
+
+
+@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no xvfb-run on this machine")
+def test_run_render_under_xvfb(tmp_path):
+    """`vbi run --render` opens Exudyn's renderer, waits for the user at the start and the
+    end (answered here), and writes the usual outputs."""
+    scenario = _scenario(tmp_path)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    run = subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24", sys.executable,
+                          "-c", RENDER_WRAPPER, "run", str(scenario), "--out",
+                          str(tmp_path / "out"), "--quiet", "--render"],
+                         capture_output=True, text=True, timeout=240, env=env)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "waited: start,end" in run.stdout
+    assert (tmp_path / "out" / "results.h5").is_file()
