@@ -12,7 +12,14 @@ from scenario_texts import TWO_VEHICLES_ON_BEAM
 
 from vbi_exudyn.cli import main
 
-EXUDYN_BEAM = TWO_VEHICLES_ON_BEAM.replace("dt = 0.002", 'dt = 0.002\nsolver = "exudyn"')
+#: subprocesses under Xvfb (several seconds each): run with -m slow, skipped without
+#: xvfb-run (tests/solvers/test_exudyn_model.py renders one frame in the default run)
+XVFB = pytest.mark.skipif(shutil.which("xvfb-run") is None,
+                          reason="no xvfb-run on this machine")
+
+#: one vehicle (the cheapest Exudyn run of the beam)
+EXUDYN_BEAM = TWO_VEHICLES_ON_BEAM.replace("dt = 0.002", 'dt = 0.002\nsolver = "exudyn"').replace(
+    "n_vehicles = 2", "n_vehicles = 1")
 
 
 def _scenario(tmp_path, text=EXUDYN_BEAM):
@@ -45,9 +52,17 @@ def test_view_without_display_exits_2(tmp_path, capsys, monkeypatch):
     assert code == 2 and "no display" in capsys.readouterr().err
 
 
+def test_view_of_a_missing_file_exits_2_before_work(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("DISPLAY", ":none")      # checked only for being set
+    code = main(["view", str(_scenario(tmp_path)), str(tmp_path / "none.txt")])
+    err = capsys.readouterr().err
+    assert code == 2 and "none.txt: no such solution file" in err
+    assert len(err.strip().splitlines()) == 1
+
+
 @pytest.fixture(scope="module")
 def solution_run(tmp_path_factory):
-    """`vbi run --solution-file` of two vehicles on the beam with the exudyn solver."""
+    """`vbi run --solution-file` of one vehicle on the beam with the exudyn solver."""
     tmp = tmp_path_factory.mktemp("solution")
     scenario = _scenario(tmp)
     path = tmp / "run" / "solution.txt"
@@ -65,7 +80,8 @@ def test_run_writes_a_solution_file_exudyn_reads(solution_run):
     assert times[1] == pytest.approx(0.02, rel=1e-9)
 
 
-@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no xvfb-run on this machine")
+@pytest.mark.slow
+@XVFB
 def test_view_frame_under_xvfb(solution_run, tmp_path):
     """`vbi view --frame` sets the model to a row of the file and writes one image."""
     scenario, path = solution_run
@@ -80,10 +96,11 @@ def test_view_frame_under_xvfb(solution_run, tmp_path):
     assert png.stat().st_size > 10_000
 
 
-@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no xvfb-run on this machine")
+@pytest.mark.slow
+@XVFB
 def test_view_of_another_models_file_exits_2(solution_run, tmp_path):
     _, path = solution_run
-    other = _scenario(tmp_path, EXUDYN_BEAM.replace("n_vehicles = 2", "n_vehicles = 1"))
+    other = _scenario(tmp_path, EXUDYN_BEAM.replace("n_vehicles = 1", "n_vehicles = 2"))
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
     run = subprocess.run(["xvfb-run", "-a", sys.executable, "-m", "vbi_exudyn.cli", "view",
                           str(other), str(path), "--frame", str(tmp_path / "f.png")],
@@ -106,7 +123,8 @@ sys.exit(code)
 """
 
 
-@pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no xvfb-run on this machine")
+@pytest.mark.slow
+@XVFB
 def test_run_render_under_xvfb(tmp_path):
     """`vbi run --render` opens Exudyn's renderer, waits for the user at the start and the
     end (answered here), and writes the usual outputs."""

@@ -1,7 +1,7 @@
 """The Exudyn model for Exudyn users (build_exudyn_model): named items, vehicles in the
 ground frame, the user's own sensors and settings, the solution file read back by
-Exudyn's loader, the deck graphics against X + s Φ q, and (under Xvfb) a rendered frame
-that is not blank."""
+Exudyn's loader, the deck graphics against X + s Φ q, and (under Xvfb, -m slow) a
+rendered frame that is not blank."""
 import os
 import shutil
 import subprocess
@@ -58,18 +58,34 @@ def test_objects_found_by_name(two_vehicles, name):
     assert mbs.GetObject(mbs.GetObjectNumber(name))["name"] == name
 
 
-def test_own_sensor_and_ground_frame_positions(two_vehicles):
+@pytest.fixture(scope="module")
+def sensor_run(two_vehicles):
+    """build_exudyn_model with a sensor of the user's own on vehicle 2's car body (its
+    displacement, stored internally), run: (simulation, sensor, result)."""
+    sim = build_exudyn_model(two_vehicles)
+    carbody = sim.mbs.GetNodeNumber("vehicle2_carbody")
+    sensor = sim.mbs.AddSensor(ei.SensorNode(
+        nodeNumber=carbody, storeInternal=True, writeToFile=False,
+        outputVariableType=exu.OutputVariableType.Displacement))
+    sim.settings.solution.sensors.active = True
+    return sim, sensor, sim.run()
+
+
+@pytest.fixture(scope="module")
+def solution_file_run(two_vehicles, tmp_path_factory):
+    """solve(..., "exudyn") writing Exudyn's solution file: (path, a model of the same
+    problem for its coordinate numbering, result)."""
+    path = tmp_path_factory.mktemp("solution") / "solution" / "run.txt"
+    result = solve(two_vehicles, "exudyn", options=ExudynOptions(solution_file=str(path)))
+    return path, build_exudyn_model(two_vehicles).model, result
+
+
+def test_own_sensor_and_ground_frame_positions(two_vehicles, sensor_run):
     """A sensor the user adds records the car body's z as the result does; the bodies
     travel with the train: wheelset centres above their contact points in the ground
     frame, at the rails' lateral position."""
-    sim = build_exudyn_model(two_vehicles)
+    sim, sensor, result = sensor_run
     mbs = sim.mbs
-    carbody = mbs.GetNodeNumber("vehicle2_carbody")
-    sensor = mbs.AddSensor(ei.SensorNode(nodeNumber=carbody, storeInternal=True,
-                                         writeToFile=False,
-                                         outputVariableType=exu.OutputVariableType.Displacement))
-    sim.settings.solution.sensors.active = True
-    result = sim.run()
     data = mbs.GetSensorStoredData(sensor)           # t, dx, dy, dz every writePeriod
     rows = np.rint(data[:, 0] / DT).astype(int)
     assert data.shape[0] > 100 and rows[-1] == two_vehicles.n_steps
@@ -85,32 +101,61 @@ def test_own_sensor_and_ground_frame_positions(two_vehicles):
             assert p[1] == pytest.approx(two_vehicles.track.left.y, abs=1e-6)
 
 
-def test_same_result_as_the_solver(two_vehicles):
-    """build_exudyn_model(...).run() is what solve(..., 'exudyn') returns."""
-    a = build_exudyn_model(two_vehicles).run()
-    b = solve(two_vehicles, "exudyn")
+def test_same_result_as_the_solver(sensor_run, solution_file_run):
+    """build_exudyn_model(...).run() (with a sensor) is what solve(..., 'exudyn') (with a
+    solution file) returns: neither changes the numbers."""
+    a, b = sensor_run[2], solution_file_run[2]
     np.testing.assert_array_equal(a.wheel_normal_force, b.wheel_normal_force)
     np.testing.assert_array_equal(a.modal_displacement, b.modal_displacement)
 
 
-def test_solution_file_read_by_exudyn(two_vehicles, tmp_path):
+def test_solution_file_read_by_exudyn(solution_file_run):
     """The solution file Exudyn writes (vbi run --solution-file) loads with Exudyn's
     LoadSolutionFile; its rows are the run's states every 10 ms."""
-    path = tmp_path / "solution" / "run.txt"
-    sim = build_exudyn_model(two_vehicles, ExudynOptions(solution_file=str(path)))
-    result = sim.run()
+    path, model, result = solution_file_run
     sol = LoadSolutionFile(str(path), verbose=False)
-    assert sol["columnsExported"][0] == sim.mbs.systemData.ODE2Size() == sol["nColumns"]
+    assert sol["columnsExported"][0] == model.mbs.systemData.ODE2Size() == sol["nColumns"]
     data = sol["data"]
     times = data[:, 0]
     np.testing.assert_allclose(np.diff(times), 0.01, rtol=1e-9)
     assert times[0] == 0.0 and times[-1] == pytest.approx(result.time[-1], abs=1e-9)
-    index = sim.model.dof_index[0, dof_index("carbody", None, "z")]
     rows = np.rint(times / DT).astype(int)
+    index = model.dof_index[0, dof_index("carbody", None, "z")]
     np.testing.assert_allclose(data[:, 1 + index],
                                result.vehicle_displacement[rows, 0,
                                                            dof_index("carbody", None, "z")],
                                rtol=0, atol=1e-9)
+
+
+def test_interrupted_run_leaves_no_solution_file(two_vehicles, tmp_path, monkeypatch):
+    """Ctrl-C during the integration: KeyboardInterrupt, and neither the solution file
+    nor a temporary of it is left (Exudyn wrote to a temporary beside it)."""
+    path = tmp_path / "run.txt"
+    sim = build_exudyn_model(two_vehicles, ExudynOptions(solution_file=str(path)))
+    update = sim.model.update_loads
+
+    def interrupt_at_half(t):
+        if t > 0.5:
+            raise KeyboardInterrupt
+        update(t)
+
+    monkeypatch.setattr(sim.model, "update_loads", interrupt_at_half)
+    with pytest.raises(KeyboardInterrupt):
+        sim.run()
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("entry", ["build_exudyn_model", "solve"])
+def test_rail_end_warning_names_the_callers_line(beam, beam_modes, entry):
+    """The warning about bare rail ends points at the line that called the API."""
+    problem = beam_problem(beam, beam_modes, paper_train(1), speed=SPEED, dt=0.01,
+                           run_in=0.5, rail_foundation=None, rail_transition_length=0.0)
+    with pytest.warns(UserWarning, match="rail_transition_length is 0") as caught:
+        if entry == "solve":
+            solve(problem, "exudyn")
+        else:
+            build_exudyn_model(problem)
+    assert {w.filename for w in caught if "rail_transition" in str(w.message)} == {__file__}
 
 
 def test_changed_time_stepping_is_refused(two_vehicles):
@@ -160,6 +205,7 @@ FRAME_SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow    # a subprocess under Xvfb; CI's slow run
 @pytest.mark.skipif(shutil.which("xvfb-run") is None, reason="no xvfb-run on this machine")
 def test_rendered_frame_is_not_blank(tmp_path):
     """Exudyn's renderer under Xvfb: the frame after the run shows the bridge and the

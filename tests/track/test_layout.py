@@ -160,12 +160,12 @@ def test_rows_of_axle_groups_and_rejects_uneven_layouts():
 
 def test_warning_for_rail_jumps_without_transition(beam, modes):
     with pytest.warns(UserWarning, match="rail_transition_length"):
-        _warn_rail_ends(_problem(beam, modes, 0.0))
+        _warn_rail_ends(_problem(beam, modes, 0.0), stacklevel=2)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        _warn_rail_ends(_problem(beam, modes, 3.0))
+        _warn_rail_ends(_problem(beam, modes, 3.0), stacklevel=2)
         vehicle = load_sprung_mass("sprung_mass_1dof")     # massless contact point
-        _warn_rail_ends(_problem(beam, modes, 0.0, train=SprungMassTrain((vehicle,), (0.0,))))
+        _warn_rail_ends(_problem(beam, modes, 0.0, train=SprungMassTrain((vehicle,), (0.0,))), stacklevel=2)
 
 
 # ------------------------------------------------- the rail on its foundation (default)
@@ -189,7 +189,7 @@ def test_default_deck_ends_are_the_rail_on_its_foundation(beam, modes):
     assert np.abs(left.vertical[0]).max() > 0.0           # the rail bends onto the abutment
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        _warn_rail_ends(problem)
+        _warn_rail_ends(problem, stacklevel=2)
 
 
 def test_two_deck_end_models_are_refused(beam, modes):

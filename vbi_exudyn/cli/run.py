@@ -128,7 +128,7 @@ def exudyn_extras(args: argparse.Namespace, solver: str) -> dict[str, object]:
         path = Path(args.solution_file)
         if path.is_dir():
             raise InputError(f"--solution-file: {path} is a folder; give a file name")
-        check_output_dir(path.parent if str(path.parent) else Path("."), "--solution-file")
+        check_output_dir(path.parent, "--solution-file")
         extras["solution_file"] = str(path)
     if args.render:
         if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_exudyn._util.files import check_output_dir
 from vbi_exudyn.cli._inputs import read_scenario
 from vbi_exudyn.cli._warnings import release_warnings
 from vbi_exudyn.errors import InputError
@@ -69,6 +70,10 @@ def command(args: argparse.Namespace) -> int:
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
         raise InputError("vbi view: no display (DISPLAY is not set); the viewer and "
                          "--frame need one (e.g. xvfb-run vbi view ...)")
+    if not Path(args.solution_file).is_file():
+        raise InputError(f"{args.solution_file}: no such solution file")
+    if args.frame is not None:
+        check_output_dir(Path(args.frame).parent, "--frame")
     problem = build_problem(scenario)
     release_warnings()
     sim = build_exudyn_model(problem, scenario.solver_options("exudyn"))  # type: ignore[arg-type]

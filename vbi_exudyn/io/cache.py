@@ -44,7 +44,7 @@ from bridge_fem.simple import BeamBridge
 from vbi_exudyn._util.files import atomic_path
 from vbi_exudyn.errors import InputError
 
-__all__ = ["cache_dir", "model_key", "cached_modal_analysis"]
+__all__ = ["cache_dir", "model_key", "cached_modal_analysis", "mode_class_options"]
 
 
 def cache_dir() -> Path:
@@ -81,10 +81,13 @@ def model_key(model: FEModel, **options: Any) -> str:
     return h.hexdigest()
 
 
-def _model_and_classes(model: FEModel | ArchBridge | BeamBridge
+def mode_class_options(model: FEModel | ArchBridge | BeamBridge
                        ) -> tuple[FEModel, dict[str, Any]]:
-    """The FE model of ``model`` and the mode-classification options of its bridge (the
-    ones :mod:`vbi_exudyn.studies.build` passes, so that both share cache entries)."""
+    """The FE model of ``model`` and the mode-classification options of its bridge for
+    :func:`~bridge_fem.modal.modal_analysis`: the deck nodes, and for the arch half the
+    deck width (none for a bare FE model). Scenario runs
+    (:func:`vbi_exudyn.studies.build.build_bridge`) and :func:`cached_modal_analysis` both
+    take them from here, so they share cache entries."""
     if isinstance(model, FEModel):
         return model, {}
     if isinstance(model, ArchBridge):
@@ -146,7 +149,7 @@ def cached_modal_analysis(model: FEModel | ArchBridge | BeamBridge, use_cache: b
     >>> arch = vbi.build_arch_bridge()
     >>> modes = vbi.cached_modal_analysis(arch, n_modes=12)  # doctest: +SKIP
     """
-    model, classes = _model_and_classes(model)
+    model, classes = mode_class_options(model)
     options = {**classes, **options}
     damping = RayleighDamping() if damping is None else damping
     if not use_cache:

@@ -62,7 +62,7 @@ from bridge_fem.simple import simply_supported_beam
 from vbi_exudyn import defaults
 from vbi_exudyn._util.budget import MAX_STEPS, check_budget
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.io.cache import cached_modal_analysis
+from vbi_exudyn.io.cache import cached_modal_analysis, mode_class_options
 from vbi_exudyn.problem import (
     AnyTrain,
     SprungMassTrain,
@@ -136,14 +136,14 @@ def build_bridge(scenario: Scenario) -> tuple[Any, dict[str, Any]]:
                          "without an FE bridge (its modes are those of [bridge] file)")
     if scenario.bridge_type == "simple":
         beam = simply_supported_beam()
-        return beam, dict(deck_nodes=beam.deck_nodes)
+        return beam, mode_class_options(beam)[1]
     if scenario.bridge_type == "beam":  # the file-defined beam runs as the simple one
         assert scenario.bridge_file is not None  # the schema requires it with "beam"
         try:
             beam = load_beam_bridge(scenario.bridge_file)
         except FEModelError as exc:  # changed since the scenario was read
             raise InputError(f"{where}: [bridge] file: {exc}") from None
-        return beam, dict(deck_nodes=beam.deck_nodes)
+        return beam, mode_class_options(beam)[1]
     try:
         bridge = build_arch_bridge(load_arch_parameters(scenario.bridge_parameters))
     except FEModelError as exc:
@@ -151,8 +151,7 @@ def build_bridge(scenario: Scenario) -> tuple[Any, dict[str, Any]]:
     if scenario.track >= len(bridge.rail_y):
         raise InputError(f"{where}: [bridge] track: the bridge has "
                          f"{len(bridge.rail_y)} track(s), got index {scenario.track}")
-    return bridge, dict(deck_nodes=bridge.deck_nodes.ravel(),
-                        half_width=0.5 * bridge.params.width)
+    return bridge, mode_class_options(bridge)[1]
 
 
 def deck_length(model: FEModel, deck_nodes: np.ndarray) -> float:

@@ -31,6 +31,7 @@ from typing import Any
 import exudyn as exu
 import exudyn.graphics as gfx
 import numpy as np
+from exudyn.rigidBodyUtilities import RotXYZ2RotationMatrix
 
 from bridge_fem.assembly import DOF_PER_NODE
 from vbi_exudyn.problem import VBIProblem
@@ -93,7 +94,9 @@ class DeckGraphics:
     """The bridge drawn deformed by its modal coordinates (module docstring).
 
     An instance is the ``graphicsDataUserFunction(mbs, itemNumber)`` of the bridge's
-    ``ObjectGenericODE2``; :meth:`points` gives the drawn node positions for given q.
+    ``ObjectGenericODE2``; :meth:`points` gives the drawn node positions for given q. The
+    geometry (reference positions, translational rows of Φ, triangles, polylines) is
+    gathered on the first drawing, so a run without a renderer does not pay for it.
 
     Parameters
     ----------
@@ -106,6 +109,14 @@ class DeckGraphics:
 
     def __init__(self, problem: VBIProblem, node: int, scale: float) -> None:
         self.node, self.scale = int(node), float(scale)
+        self._problem = problem
+        self._ready = False
+
+    def _gather(self) -> None:
+        """Reference positions, Φ_t, triangles and polylines (once)."""
+        if self._ready:
+            return
+        problem = self._problem
         model = problem.fe_model
         self._triangles: np.ndarray = np.zeros((0, 3), dtype=np.int64)
         self._polylines: list[tuple[np.ndarray, str]] = []
@@ -123,6 +134,7 @@ class DeckGraphics:
                     self._polylines += [(chain, g.kind) for chain in _chains(g.connectivity)]
         else:     # no mesh: the two rails from their tables
             self._rails_only(problem)
+        self._ready = True
 
     def _rails_only(self, problem: VBIProblem) -> None:
         track = problem.track
@@ -145,6 +157,7 @@ class DeckGraphics:
 
     def points(self, q: np.ndarray) -> np.ndarray:
         """Drawn node positions ``X + s Φ_t q`` [m], shape (n_nodes, 3)."""
+        self._gather()
         u = (self._phi_t @ np.asarray(q, dtype=float)).reshape(-1, 3)
         return self.reference + self.scale * u
 
@@ -197,18 +210,9 @@ def configure_scene(SC: Any, problem: VBIProblem) -> None:
     vs.view0.window.renderWindowSize = [1280, 720]
     # camera: from -y and above (Tait-Bryan x-y-z angles); the scene fitted to the bridge
     # and the train at the start
-    vs.openGL.advanced.initialModelRotation = _rotation(1.15, 0.0, -0.35)
+    vs.openGL.advanced.initialModelRotation = RotXYZ2RotationMatrix(
+        [1.15, 0.0, -0.35]).tolist()
     vs.general.autoFitScene = True
-
-
-def _rotation(rx: float, ry: float, rz: float) -> list[list[float]]:
-    """Rotation matrix of Tait-Bryan angles x-y-z [rad], as nested lists."""
-    cx, sx, cy, sy, cz, sz = (np.cos(rx), np.sin(rx), np.cos(ry), np.sin(ry), np.cos(rz),
-                              np.sin(rz))
-    Rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    Ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    Rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return (Rx @ Ry @ Rz).tolist()
 
 
 def render_frame(SC: Any, path: str | Path, timeout: float = 10.0,

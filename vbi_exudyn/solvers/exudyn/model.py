@@ -148,7 +148,7 @@ class ExudynModel:
             if build is not None:
                 build(self, j, vehicle)
         self.mbs.Assemble()
-        self._index_state()
+        self.index_state()
 
     def _builder(self, vehicle: VehicleModel) -> Callable[..., None] | None:
         if vehicle.n_dof == 0:
@@ -197,7 +197,6 @@ class ExudynModel:
         self.train_constraint = mbs.AddObject(ei.ObjectConnectorCoordinate(
             markerNumbers=[self.ground_coordinate, self.train_coordinate], offset=0.0,
             name="train_motion_prescribed"))
-        self._last_travel = 0.0
 
     def _tie_to_train(self, node: int, name: str) -> None:
         """Tie the x coordinate of ``node`` to the train's travel (same displacement)."""
@@ -437,7 +436,9 @@ class ExudynModel:
         self._add_coordinate_loads(j, dof_map[:vehicle.n_dof])
 
     # --------------------------------------------------------------- indexing
-    def _index_state(self) -> None:
+    def index_state(self) -> None:
+        """Global ODE2 / AE indices of the vehicle coordinates and the contact multipliers,
+        and the per-step bookkeeping of the contacts (after every ``Assemble``)."""
         sd = self.mbs.systemData
         p = self.problem
         self.bridge_index = np.asarray(sd.GetNodeLTGODE2(self.bridge_node), dtype=np.int64)
@@ -551,10 +552,9 @@ class ExudynModel:
     def update_contacts(self, t: float) -> ContactState:
         """Send the contact data of time t [s] to Exudyn; return it."""
         state = self.contact_state(t)
-        travel = self.problem.speed * t          # x_first(t) - x_first(0), constant speed
-        if travel != self._last_travel:
-            self.mbs.SetObjectParameter(self.train_constraint, "offset", float(travel))
-            self._last_travel = travel
+        # the train's travel x_first(t) - x_first(0) (constant speed)
+        self.mbs.SetObjectParameter(self.train_constraint, "offset",
+                                    float(self.problem.speed * t))
         if not self._contacts:
             return state
         set_param = self.mbs.SetObjectParameter

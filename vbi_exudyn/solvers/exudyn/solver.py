@@ -146,6 +146,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vbi_exudyn._util.files import atomic_path
 from vbi_exudyn.errors import SolverError
 from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.results.result import Diagnostics, SimulationResult
@@ -362,7 +363,7 @@ class ExudynSimulation:
 
     Add sensors, graphics or a solution file to :attr:`mbs` / :attr:`settings`, then
     :meth:`run` (which integrates with :attr:`settings` and returns the result), or
-    integrate yourself (``sim.mbs.SolveDynamic(sim.settings,
+    call :meth:`prepare`, integrate yourself (``sim.mbs.SolveDynamic(sim.settings,
     solverType=exudyn.DynamicSolverType.GeneralizedAlpha)``) and call :meth:`result`.
     The time stepping (start, end, step count, constant step) must stay the problem's:
     the outputs are recorded at its steps by the :attr:`updater`.
@@ -384,13 +385,31 @@ class ExudynSimulation:
         self.SC, self.mbs = model.SC, model.mbs
         self.problem = model.problem
         self.updater = ContactUpdater(model)
-        with timer("static_start"):
-            self.updater.start()
-            model.solve_static_start()
-        self.mbs.SetPreStepUserFunction(self.updater)
+        self.prepare()
         self.settings = _simulation_settings(model, options)
         configure_scene(self.SC, self.problem)
         self._solved = False
+
+    def prepare(self) -> None:
+        """Assemble the model if items were added since (sensors, bodies, markers), then
+        send the contact data and loads of t = 0 and solve the static start.
+
+        Exudyn's ``Assemble`` resets the initial state to the nodes' initial coordinates,
+        which would lose the static start (a sensor added after the build would then
+        change the contact forces: tests/solvers/test_exudyn_model.py): :meth:`run` calls
+        this itself when the system is not consistent; call it before your own
+        ``mbs.SolveDynamic``.
+        """
+        with self._timer("static_start"):
+            # no pre-step function in the static solve (it would move the train to the
+            # static solver's pseudo-time); set again afterwards
+            self.mbs.SetPreStepUserFunction(0)  # type: ignore[arg-type]  # 0 clears it
+            if not self.mbs.systemIsConsistent:
+                self.mbs.Assemble()
+                self.model.index_state()
+            self.updater.start()
+            self.model.solve_static_start()
+        self.mbs.SetPreStepUserFunction(self.updater)
 
     def _check_settings(self) -> None:
         ti = self.settings.timeIntegration          # type: ignore[attr-defined]
@@ -407,10 +426,23 @@ class ExudynSimulation:
     def run(self, progress: bool = False) -> SimulationResult:
         """Integrate with :attr:`settings` (once) and return the result; ``progress``
         shows a progress bar. With ``ExudynOptions.render`` the renderer shows the run
-        and the call returns when its window is closed."""
+        and the call returns when its window is closed. With
+        ``ExudynOptions.solution_file`` Exudyn writes to a temporary file beside it,
+        moved onto it when the run has a result: a failed or interrupted run leaves no
+        solution file."""
         if self._solved:
             raise SolverError("ExudynSimulation.run: already run; build a new model")
         self._check_settings()
+        if not self.mbs.systemIsConsistent:       # items added since the build
+            self.prepare()
+        if self.options.solution_file is None:
+            return self._integrate(progress)
+        with atomic_path(self.options.solution_file) as tmp:
+            self.settings.solution.file.name = str(tmp)      # type: ignore[attr-defined]
+            return self._integrate(progress)
+
+    def _integrate(self, progress: bool) -> SimulationResult:
+        """SolveDynamic with the progress bar, the renderer and the failure handling."""
         model, options, upd = self.model, self.options, self.updater
         exu = model.exu
         if options.render:
@@ -522,10 +554,10 @@ def build_exudyn_model(problem: VBIProblem,
     >>> sim.settings.solution.file.write = True                # doctest: +SKIP
     >>> result = sim.run()                                     # doctest: +SKIP
     """
-    return ExudynSolver(problem, options).simulation()
+    return ExudynSolver(problem, options)._simulation(stacklevel=4)
 
 
-def _warn_rail_ends(problem: VBIProblem) -> None:
+def _warn_rail_ends(problem: VBIProblem, stacklevel: int) -> None:
     """Warn when rigid contacts with wheel mass meet rail jumps at the bridge ends."""
     if (problem.rail_transition_length > 0.0 or problem.rail_foundation is not None
             or not any(m.contact_has_mass for m in problem.vehicle_models)):
@@ -543,7 +575,7 @@ def _warn_rail_ends(problem: VBIProblem) -> None:
         "deflected bridge; the rigid contact then needs an impulse, which the index-3 "
         "generalized-α scheme turns into a multiplier oscillation decaying like "
         "n·ρ∞^n (P spikes); set VBIProblem.rail_foundation (the default)",
-        stacklevel=4)
+        stacklevel=stacklevel)
 
 
 @register
@@ -576,8 +608,13 @@ class ExudynSolver(Solver):
 
     def simulation(self) -> ExudynSimulation:
         """The built model in its static start state, ready to run."""
-        _warn_rail_ends(self.problem)
+        return self._simulation(stacklevel=4)
+
+    def _simulation(self, stacklevel: int) -> ExudynSimulation:
+        """:meth:`simulation`, the rail-ends warning pointing ``stacklevel`` frames up
+        from :func:`_warn_rail_ends` (``warnings.warn``'s count): the user's line."""
+        _warn_rail_ends(self.problem, stacklevel)
         return ExudynSimulation(self.build(), self.options, self._timer)
 
     def run(self, progress: bool = False) -> SimulationResult:
-        return self.simulation().run(progress)
+        return self._simulation(stacklevel=5).run(progress)   # the caller of solve()
