@@ -850,7 +850,8 @@ class ModalRailTable:
             raise FEModelError(f"n_derivatives must be 1, 2 or 3, got {n_derivatives!r}")
         powers = ((t[:, None, None] ** _POWER_EXPONENTS[:n_derivatives])
                   * _POWER_FACTORS[:n_derivatives])
-        return on, powers @ self.coefficients.take(seg, axis=0)
+        # a sum over the four powers per position (einsum: no small matrix product per x)
+        return on, np.einsum("xdk,xkc->xdc", powers, self.coefficients.take(seg, axis=0))
 
     def evaluate(self, x: ArrayLike, side: str = "right") -> ModalRailRows:
         """Modal rail rows at contact positions, equal to ``rail.rows(x, side) @ phi``.

@@ -273,6 +273,31 @@ class ContactLayout:
             ``n`` = :attr:`n_rows`, or the number of axles for moving axle loads.
         """
         X = np.asarray(X, dtype=float)
+        n = self.n_rows if self.n_rows else X.shape[1]
+        t_idx, r_idx, B = self.rows_on_bridge(X, n_derivatives)
+        out = np.zeros((n_derivatives, X.shape[0], n, B.shape[2]))
+        out[:, t_idx, r_idx] = B
+        return out
+
+    def rows_on_bridge(self, X: np.ndarray, n_derivatives: int = 3
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rail rows of the constraint rows on the bridge (moving axle loads: of the axles
+        on the bridge, as :meth:`load_rows`) at a block of times, in one vectorised call.
+
+        Parameters
+        ----------
+        X : (n_t, n_vehicles * n_axles) array
+            Axle positions at each time [m] (:meth:`positions`, flattened per time).
+        n_derivatives : {1, 2, 3}
+
+        Returns
+        -------
+        t_idx, row_idx : (n_on,) int arrays
+            The (time, row) pairs on the bridge, time-major, rows ascending within a time.
+        B : (n_derivatives, n_on, n_cols) array
+            Their rows, as :meth:`rail_rows` (:meth:`load_rows`) gives them at one time.
+        """
+        X = np.asarray(X, dtype=float)
         n_t, n_x = X.shape
         if self.n_rows == 0:
             axle = np.arange(n_x)
@@ -280,16 +305,10 @@ class ContactLayout:
         else:
             axle, comp = self.row_axle, self.row_component
             w_left, w_right = self.row_left, self.row_right
-        n = axle.size
-        on = self.on_bridge(X)[:, axle]                                   # (n_t, n)
-        t_idx, r_idx = np.nonzero(on)
-        n_cols = self.left_table.coefficients.shape[2] // 2
-        out = np.zeros((n_derivatives, n_t, n, n_cols))
-        if t_idx.size:
-            out[:, t_idx, r_idx] = self._rows(
-                X.ravel(), t_idx * n_x + axle[r_idx], comp[r_idx], w_left[r_idx],
-                w_right[r_idx], n_derivatives)
-        return out
+        t_idx, r_idx = np.nonzero(self.on_bridge(X)[:, axle])
+        B = self._rows(X.ravel(), t_idx * n_x + axle[r_idx], comp[r_idx], w_left[r_idx],
+                       w_right[r_idx], n_derivatives)
+        return t_idx, r_idx, B
 
     def _rows(self, x_axles: np.ndarray, axle: np.ndarray, comp: np.ndarray,
               w_left: np.ndarray, w_right: np.ndarray, n_derivatives: int) -> np.ndarray:
@@ -298,20 +317,20 @@ class ContactLayout:
             return np.zeros((n_derivatives, 0, n_cols))
         axles, pos = np.unique(axle, return_inverse=True)
         x = np.asarray(x_axles, dtype=float)[axles]
-        sel = np.arange(axle.size)
+        # row r takes component comp[r] of its axle: entry 2 pos + comp of the tables below
+        pick = 2 * pos + comp
 
         def component_rows(table: ModalRailTable) -> np.ndarray:
             _, stacked = table.stacked(x, n_derivatives=n_derivatives)  # (n_x, d, 2 n_cols)
-            rows = stacked[pos].reshape(axle.size, n_derivatives, 2, n_cols)
-            return rows[sel, :, comp, :]                     # (n_sel, d, n_cols)
+            by_derivative = stacked.transpose(1, 0, 2).reshape(n_derivatives, 2 * x.size,
+                                                               n_cols)
+            return by_derivative.take(pick, axis=1)          # (d, n_sel, n_cols)
 
         left = component_rows(self.left_table)
         if self.same_rails:
-            B = (w_left + w_right)[:, None, None] * left
+            B = (w_left + w_right)[:, None] * left
         else:
-            B = (w_left[:, None, None] * left
-                 + w_right[:, None, None] * component_rows(self.right_table))
-        B = np.ascontiguousarray(B.transpose(1, 0, 2))
+            B = w_left[:, None] * left + w_right[:, None] * component_rows(self.right_table)
         if self._window is None:
             return B
         return windowed_rows(B, self._window(x)[:, pos])

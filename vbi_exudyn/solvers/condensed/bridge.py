@@ -42,6 +42,9 @@ class Rows:
         FE: the same columns numbered in the rail-DOF set.
     on : (n_axles_total,) bool array
         Axle on the bridge (either rail).
+    Bhat : (n_on, n_cols) array or None
+        The rows of the implicit constraint row of the Newmark step,
+        ``B̂ = c0 B_0 + c1 B_1 + c2 B_2`` (solver docstring), where the solver made them.
     """
 
     idx: np.ndarray
@@ -49,6 +52,7 @@ class Rows:
     cols: np.ndarray | None
     rail: np.ndarray | None
     on: np.ndarray
+    Bhat: np.ndarray | None = None
 
 
 def _rail(rows: Rows) -> np.ndarray:

@@ -243,6 +243,8 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg.lapack import dgetrf as _getrf
 from scipy.linalg.lapack import dgetrs as _getrs
+from scipy.linalg.lapack import dpotrf as _potrf
+from scipy.linalg.lapack import dpotrs as _potrs
 
 from vbi_exudyn._util.threads import single_threaded_blas
 from vbi_exudyn.errors import InputError, SolverError
@@ -250,6 +252,7 @@ from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.results.result import Diagnostics, SimulationResult
 from vbi_exudyn.solvers.base import Solver, register
 from vbi_exudyn.solvers.common import (
+    DIVERGENCE_DISPLACEMENT,
     PhaseTimer,
     assemble_result,
     divergence,
@@ -268,6 +271,9 @@ from vbi_exudyn.solvers.condensed.bridge import (
 from vbi_exudyn.solvers.condensed.options import CondensedOptions
 
 __all__ = ["CondensedSolver", "CondensedState"]
+
+#: Steps whose divergence is checked at once (:meth:`CondensedSolver.run`).
+_DIVERGENCE_BLOCK = 64
 
 #: Bridge operator of each ``CondensedOptions.bridge_model``.
 BRIDGE_OPERATORS: dict[str, type[ModalBridgeOperator] | type[FEBridgeOperator]] = {
@@ -312,6 +318,64 @@ class CondensedState:
                               self.a_vehicle.copy(), self.u_bridge.copy(),
                               self.v_bridge.copy(), self.a_bridge.copy(), self.forces.copy(),
                               self.drift)
+
+class _RowBlocks:
+    """The bridge rows of every step, evaluated for blocks of steps in one call each.
+
+    The speed is constant, so every contact position of the run is known before the first
+    step (:attr:`CondensedSolver.X`): the rows of the (step, row) pairs on the bridge of a
+    block of steps come from one :meth:`ContactLayout.rows_on_bridge` call, with ``B̂``
+    for the whole block; a step takes views of its slice. Blocks hold about
+    :attr:`BUDGET` bytes of rows (fewer steps per block on a full FE bridge, whose rows
+    span the rail DOFs). Restricted bridges (FE) restrict each step's rows as before.
+    """
+
+    #: Bytes of rows held per block.
+    BUDGET = 32 * 2 ** 20
+
+    def __init__(self, solver: CondensedSolver) -> None:
+        self.solver = solver
+        layout = solver.layout
+        n_cols = layout.left_table.coefficients.shape[2] // 2
+        per_step = 4 * max(solver.n_c, solver.X.shape[1], 1) * n_cols * 8
+        self.block = int(max(1, min(512, self.BUDGET // per_step)))
+        self.start = self.stop = 0
+
+    def _load(self, n: int) -> None:
+        sv = self.solver
+        self.start, self.stop = n, min(n + self.block, sv.X.shape[0])
+        t_idx, self.r_idx, self.B = sv.layout.rows_on_bridge(sv.X[self.start:self.stop])
+        self.offsets = np.searchsorted(t_idx, np.arange(self.stop - self.start + 1))
+        self.Bhat = sv.c0 * self.B[0] + sv.c1 * self.B[1] + sv.c2 * self.B[2]
+
+    def __call__(self, n: int) -> Rows:
+        if not self.start <= n < self.stop:
+            self._load(n)
+        sv = self.solver
+        k = n - self.start
+        lo, hi = self.offsets[k], self.offsets[k + 1]
+        idx = self.r_idx[lo:hi]         # layout rows (moving axle loads: axles)
+        B, cols, rail = sv.bridge.restrict(self.B[:, lo:hi])
+        Bhat = (self.Bhat[lo:hi] if cols is None
+                else sv.c0 * B[0] + sv.c1 * B[1] + sv.c2 * B[2])
+        return Rows(idx, B, cols, rail, sv.on_axle[n], Bhat)
+
+
+class _PerVehicle:
+    """A stack of per-vehicle matrices (n_vehicles, p, q) applied to per-vehicle vectors
+    (n_vehicles, q) -> (n_vehicles, p): one matrix product when every vehicle has the same
+    matrix (a train of one vehicle type), else a batched product."""
+
+    def __init__(self, A: np.ndarray) -> None:
+        self.A = np.ascontiguousarray(A)
+        same = bool(np.all(self.A == self.A[:1])) if self.A.shape[0] else False
+        self._AT = np.ascontiguousarray(self.A[0].T) if same else None
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        if self._AT is not None:
+            return x @ self._AT
+        return _matvec(self.A, x)
+
 
 def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Batched (nv, p, q) @ (nv, q) -> (nv, p)."""
@@ -383,6 +447,8 @@ class CondensedSolver(Solver):
             self.SVb = self.Wt @ self.P                               # (nv, ncv, ncv)
             self.SVb_inv = np.linalg.inv(self.SVb)
             self.SV = sla.block_diag(*self.SVb)
+            self.apply_Wt, self.apply_P = _PerVehicle(self.Wt), _PerVehicle(self.P)
+            self.apply_SVb_inv = _PerVehicle(self.SVb_inv)
 
         # contact positions, on-bridge flags and irregularities of every step, at once
         self.times = problem.times
@@ -390,72 +456,102 @@ class CondensedSolver(Solver):
         self.X = layout.positions(self.times).reshape(self.times.size, -1)  # (n_t, n_x)
         self.on_axle = layout.on_bridge(self.X)
         self.irr_c = layout.irregularity(self.X)                            # (n_t, n_c, 3)
+        self.irr_acc = np.ascontiguousarray(v * v * self.irr_c[..., 2])   # v² r'' (n_t, n_c)
+        self.irr_rate = np.ascontiguousarray(                               # r, v r' (n_t, 2, n_c)
+            np.stack((self.irr_c[..., 0], v * self.irr_c[..., 1]), axis=1))
+        self._constant_vehicle_force = (
+            vehicle_external_force(problem, veh, 0.0)
+            if problem.external_loads.vehicle_force is None else None)
+        self._row_blocks = _RowBlocks(self)
+        if nd and not self.is_force:
+            self._vehicle_step_maps()
         self.point_rows = self.bridge.point_rows()
         self.events: list[tuple[int, float, float, float]] = []
-        self._max_correction = (0.0, 0.0)
+        self._corrections: list[tuple[int, float, float]] = []
         self._prev_on: np.ndarray | None = None
         self._saddle: np.ndarray | None = None
 
     # ---------------------------------------------------------------- helpers
     def rows(self, n: int) -> Rows:
         """Bridge rows of the contact rows (or loaded axles) on the bridge at step n."""
-        on = self.on_axle[n]
-        if self.is_force:
-            idx = np.flatnonzero(on)
-            B = self.layout.load_rows(self.X[n], idx)
-        else:
-            idx = np.flatnonzero(on[self.layout.row_axle])
-            B = self.layout.rail_rows(self.X[n], idx)
-        B, cols, rail = self.bridge.restrict(B)
-        return Rows(idx, B, cols, rail, on)
+        return self._row_blocks(n)
 
     def _vehicle_force(self, t: float) -> np.ndarray:
+        if self._constant_vehicle_force is not None:
+            return self._constant_vehicle_force
         return vehicle_external_force(self.problem, self.veh, t)
 
     def residuals(self, st: CondensedState, rows: Rows,
                   n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Position and velocity residuals g [m], ġ [m/s] of every contact row."""
         n = st.step if n is None else n
-        r = self.irr_c[n]
-        g = _matvec(self.Wt, st.u_vehicle).ravel() - r[:, 0]
-        gd = _matvec(self.Wt, st.v_vehicle).ravel() - self.v * r[:, 1]
+        nv = self.veh.n_vehicles
+        # W_Vᵀ u and W_Vᵀ u̇ in one product; the irregularity parts r and v r' of step n
+        wu = self.apply_Wt(np.concatenate((st.u_vehicle, st.v_vehicle)))
+        g, gd = wu[:nv].ravel() - self.irr_rate[n, 0], wu[nv:].ravel() - self.irr_rate[n, 1]
         if rows.idx.size:
             B0, B1 = rows.B[0], rows.B[1]
             ub = self.bridge.gather(st.u_bridge, rows)
-            vb = self.bridge.gather(st.v_bridge, rows)
-            g[rows.idx] -= B0 @ ub
-            gd[rows.idx] -= B0 @ vb + self.v * (B1 @ ub)
+            both = B0 @ np.column_stack((ub, self.bridge.gather(st.v_bridge, rows)))
+            g[rows.idx] -= both[:, 0]
+            gd[rows.idx] -= both[:, 1] + self.v * (B1 @ ub)
         return g, gd
 
-    def _contact_solver(self, c0: float, rows: Rows,
-                        bridge_block: np.ndarray | None) -> Callable[[np.ndarray], np.ndarray]:
+    def _position_residual(self, st: CondensedState, rows: Rows) -> np.ndarray:
+        """The position residuals g [m] alone (:meth:`residuals`)."""
+        g = self.apply_Wt(st.u_vehicle).ravel() - self.irr_rate[st.step, 0]
+        if rows.idx.size:
+            g[rows.idx] -= rows.B[0] @ self.bridge.gather(st.u_bridge, rows)
+        return g
+
+    def _contact_solver(self, c0: float, rows: Rows, bridge_block: np.ndarray | None,
+                        symmetric: bool = False) -> Callable[[np.ndarray], np.ndarray]:
         """Solver of ``(c0 S_V + [bridge_block on rows.idx]) λ = rhs``.
 
+        ``symmetric``: the matrix is symmetric positive definite (the re-seat's
+        ``Wᵀ A⁻¹ W``): Cholesky instead of LU (half the work; the upper triangle is used).
+
         Only the vehicles with a contact on the bridge are coupled (one dense LU of
-        their contact rows); the others use the constant inverse of their S_V block.
+        their contact rows); the others use the constant inverse of their S_V block. The
+        coupled vehicles are those from the first to the last vehicle with a row on the
+        bridge (a train on one bridge: a contiguous range of rows).
         """
         ncv = self.veh.n_rows
         idx = rows.idx
         if idx.size == 0:
             def uncoupled(rhs: np.ndarray) -> np.ndarray:
-                return (_matvec(self.SVb_inv, rhs.reshape(-1, ncv)) / c0).ravel()
+                return (self.apply_SVb_inv(rhs.reshape(-1, ncv)) / c0).ravel()
             return uncoupled
-        coupled = np.unique(idx // ncv)
-        cset = (coupled[:, None] * ncv + np.arange(ncv)).ravel()
-        S = self.SV[np.ix_(cset, cset)]
-        if c0 != 1.0:
-            S *= c0
-        pos = np.searchsorted(cset, idx)
-        S[np.ix_(pos, pos)] += bridge_block
-        lu, piv, info = _getrf(S, overwrite_a=True)
+        first, last = idx[0] // ncv * ncv, (idx[-1] // ncv + 1) * ncv
+        coupled = slice(first, last)
+        n = last - first
+        assert bridge_block is not None            # rows on the bridge have a block
+        S = self.SV[coupled, coupled] * c0 if c0 != 1.0 else self.SV[coupled, coupled].copy()
+        lo, hi = idx[0] - first, idx[-1] - first + 1
+        if hi - lo == idx.size:              # the rows on the bridge are one range
+            S[lo:hi, lo:hi] += bridge_block
+        else:
+            pos = idx - first
+            S.reshape(-1)[(pos[:, None] * n + pos).ravel()] += bridge_block.ravel()
         self.factorisations += 1
+        if symmetric:
+            factor, info = _potrf(S, lower=False, clean=False, overwrite_a=True)
+            if info == 0:
+                def solve_spd(rhs: np.ndarray) -> np.ndarray:
+                    lam = (self.apply_SVb_inv(rhs.reshape(-1, ncv)) / c0).ravel()
+                    lam[coupled] = _potrs(factor, rhs[coupled], lower=False)[0]
+                    return lam
+                return solve_spd
+            raise SolverError(f"condensed: contact matrix of the re-seat not positive "
+                              f"definite (LAPACK potrf info {info})")
+        lu, piv, info = _getrf(S, overwrite_a=True)
         if info != 0:
             raise SolverError(f"condensed: singular contact matrix (LAPACK getrf info "
                               f"{info})")
 
         def solve(rhs: np.ndarray) -> np.ndarray:
-            lam = (_matvec(self.SVb_inv, rhs.reshape(-1, ncv)) / c0).ravel()
-            lam[cset] = _getrs(lu, piv, rhs[cset])[0]
+            lam = (self.apply_SVb_inv(rhs.reshape(-1, ncv)) / c0).ravel()
+            lam[coupled] = _getrs(lu, piv, rhs[coupled])[0]
             return lam
         return solve
 
@@ -549,6 +645,40 @@ class CondensedSolver(Solver):
         st.a_vehicle = _matvec(X[:, :nd, :nd], RV) + _matvec(X[:, :nd, nd:], c.reshape(-1, ncv))
 
     # ------------------------------------------------------------------- step
+    def _vehicle_step_maps(self) -> None:
+        r"""The vehicle part of a Newmark step as two constant linear maps per vehicle.
+
+        With ``z = [u; u̇; ü]`` of a vehicle at step n, the predictors are ``ũ = U z``,
+        ``ṽ = V z`` (``U = [I, h I, (½ − β) h² I]``, ``V = [0, I, (1 − γ) h I]``) and the
+        free acceleration ``A_V⁻¹ R_V = A_V⁻¹ F − Q z`` with ``Q = A_V⁻¹ (C V + K U)``.
+        So one product ``G z + G_F F`` gives every vehicle quantity the step needs before
+        the contact forces are known: the state at n + 1 without them
+        (``[ũ + βh² A_V⁻¹R_V; ṽ + γh A_V⁻¹R_V; A_V⁻¹R_V]``), the constraint term
+        ``W_Vᵀ A_V⁻¹ R_V`` and the predicted ``W_Vᵀ ũ``, ``W_Vᵀ ṽ`` (Baumgarte); the contact
+        forces then add ``H λ``, ``H = [βh² P; γh P; P]``, ``P = A_V⁻¹ W_V``. The same
+        arithmetic as the step written out, regrouped (results agree to round-off).
+        """
+        veh = self.veh
+        nv, nd = veh.n_vehicles, veh.n_dof
+        h, beta, gamma = self.h, self.beta, self.gamma
+        eye, zero = np.eye(nd), np.zeros((nd, nd))
+        U = np.hstack([eye, h * eye, (0.5 - beta) * h * h * eye])
+        V = np.hstack([zero, eye, (1.0 - gamma) * h * eye])
+        Q = self.Ainv @ (veh.C @ V + veh.K @ U)                       # (nv, nd, 3 nd)
+        bh2, gh = beta * h * h, gamma * h
+        WtU = np.broadcast_to(self.Wt @ U, (nv,) + (self.Wt @ U).shape[1:])
+        WtV = np.broadcast_to(self.Wt @ V, WtU.shape)
+        blocks = [U - bh2 * Q, V - gh * Q, -Q, -self.Wt @ Q]
+        force_blocks = [bh2 * self.Ainv, gh * self.Ainv, self.Ainv, np.swapaxes(self.P, 1, 2)]
+        if self.b_alpha or self.b_beta:              # the predicted W_Vᵀ ũ, W_Vᵀ ṽ
+            blocks += [WtU, WtV]
+            force_blocks.append(np.zeros((nv, 2 * veh.n_rows, nd)))
+        self.apply_G = _PerVehicle(np.concatenate(blocks, axis=1))
+        self.apply_G_F = _PerVehicle(np.concatenate(force_blocks, axis=1))
+        self.apply_H = _PerVehicle(np.concatenate([bh2 * self.P, gh * self.P, self.P], axis=1))
+        self._constant_g_force = (None if self._constant_vehicle_force is None
+                                  else self.apply_G_F(self._constant_vehicle_force))
+
     def step(self, st: CondensedState, rows: Rows | None = None) -> CondensedState:
         """One Newmark step from ``st`` (time n dt) to n + 1 (``rows``: those of n + 1)."""
         n = st.step
@@ -556,8 +686,6 @@ class CondensedSolver(Solver):
         veh, br = self.veh, self.bridge
         t = self.times[n + 1]
         hh = h * h
-        uVp = st.u_vehicle + h * st.v_vehicle + (0.5 - beta) * hh * st.a_vehicle
-        vVp = st.v_vehicle + (1.0 - gamma) * h * st.a_vehicle
         uBp = st.u_bridge + h * st.v_bridge + (0.5 - beta) * hh * st.a_bridge
         vBp = st.v_bridge + (1.0 - gamma) * h * st.a_bridge
         rows = self.rows(n + 1) if rows is None else rows
@@ -567,65 +695,74 @@ class CondensedSolver(Solver):
         if self.is_force:
             lam = self.loads
             aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
-            aV = st.a_vehicle
-        else:
+            return CondensedState(n + 1, st.u_vehicle, st.v_vehicle, st.a_vehicle,
+                                  uBp + beta * hh * aB, vBp + gamma * h * aB, aB,
+                                  np.array(lam, dtype=float))
+        nv, nd, ncv = veh.n_vehicles, veh.n_dof, veh.n_rows
+        # the vehicle part before the contact forces: G z + G_F F (_vehicle_step_maps)
+        z = np.concatenate((st.u_vehicle, st.v_vehicle, st.a_vehicle), axis=1)
+        g_force = (self._constant_g_force if self._constant_g_force is not None
+                   else self.apply_G_F(self._vehicle_force(t)))
+        out = self.apply_G(z) + g_force
+        # right-hand side of the constraint row c0 W_Vᵀ a_V − B̂ a_B = s
+        rhs = self.irr_acc[n + 1] - self.c0 * out[:, 3 * nd:3 * nd + ncv].ravel()
+        if idx.size:
+            ub, vb = br.gather(uBp, rows), br.gather(vBp, rows)
+            rhs[idx] += 2.0 * v * (B1 @ vb) + v * v * (B2 @ ub)
+        if self.b_alpha or self.b_beta:
             r = self.irr_c[n + 1]
-            RV = self._vehicle_force(t) - _matvec(veh.C, vVp) - _matvec(veh.K, uVp)
-            AinvR = _matvec(self.Ainv, RV)
-            # right-hand side s of the constraint row c0 W_Vᵀ a_V − B̂ a_B = s
-            s = v * v * r[:, 2]
+            gd0 = out[:, 3 * nd + 2 * ncv:].ravel() - v * r[:, 1]
+            g0 = out[:, 3 * nd + ncv:3 * nd + 2 * ncv].ravel() - r[:, 0]
             if idx.size:
-                ub, vb = br.gather(uBp, rows), br.gather(vBp, rows)
-                s[idx] += 2.0 * v * (B1 @ vb) + v * v * (B2 @ ub)
-            if self.b_alpha or self.b_beta:
-                gd0 = _matvec(self.Wt, vVp).ravel() - v * r[:, 1]
-                g0 = _matvec(self.Wt, uVp).ravel() - r[:, 0]
-                if idx.size:
-                    gd0[idx] -= B0 @ vb + v * (B1 @ ub)
-                    g0[idx] -= B0 @ ub
-                s -= 2.0 * self.b_alpha * gd0 + self.b_beta ** 2 * g0
-            rhs = s - self.c0 * _matvec(self.Wt, AinvR).ravel()
-            block = None
-            if idx.size:
-                Bhat = self.c0 * B0 + self.c1 * B1 + self.c2 * B2
-                rhs[idx] += Bhat @ br.gather(y, rows)
-                block = br.schur(Bhat, B0, rows)
-            lam = self._contact_solver(self.c0, rows, block)(rhs)
-            aV = AinvR + _matvec(self.P, lam.reshape(veh.n_vehicles, veh.n_rows))
-            aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
-        new = CondensedState(n + 1, uVp + beta * hh * aV, vVp + gamma * h * aV, aV,
-                             uBp + beta * hh * aB, vBp + gamma * h * aB, aB,
-                             np.array(lam, dtype=float))
-        if self.is_force:
-            return new
+                gd0[idx] -= B0 @ vb + v * (B1 @ ub)
+                g0[idx] -= B0 @ ub
+            rhs -= 2.0 * self.b_alpha * gd0 + self.b_beta ** 2 * g0
+        block = None
+        if idx.size:
+            Bhat = rows.Bhat if rows.Bhat is not None else (
+                self.c0 * B0 + self.c1 * B1 + self.c2 * B2)
+            rhs[idx] += Bhat @ br.gather(y, rows)
+            block = br.schur(Bhat, B0, rows)
+        lam = self._contact_solver(self.c0, rows, block)(rhs)
+        z_new = out[:, :3 * nd] + self.apply_H(lam.reshape(nv, ncv))
+        aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
+        new = CondensedState(n + 1, z_new[:, :nd], z_new[:, nd:2 * nd], z_new[:, 2 * nd:],
+                             uBp + beta * hh * aB, vBp + gamma * h * aB, aB, lam)
         event = self._prev_on is not None and bool(np.any(rows.on != self._prev_on))
         self._prev_on = rows.on
         if self.projection == "every_step" or (event and self.projection == "events"):
-            self._project(new, rows, event)
-        new.drift = float(np.max(np.abs(self.residuals(new, rows)[0])))
+            g = self._project(new, rows, event)
+        else:
+            g = self.residuals(new, rows)[0]
+        new.drift = float(np.max(np.abs(g)))
         return new
 
-    def _project(self, st: CondensedState, rows: Rows, event: bool) -> None:
+    def _project(self, st: CondensedState, rows: Rows, event: bool) -> np.ndarray:
         """Re-seat positions, then velocities, on the constraints (metric A), in place.
 
         ``event`` (contacts entered or left the bridge in this step): the accelerations
         and forces are then recomputed for the new state, the impulse / h is added to the
         forces and the event is logged. Otherwise the corrections are of the order of the
         local integration error; the step's accelerations and forces are kept.
+
+        Returns
+        -------
+        (n_contacts,) array
+            The position residuals g [m] after the re-seat.
         """
         br, veh = self.bridge, self.veh
         idx = rows.idx
         B0 = rows.B[0]
         block = br.schur(B0, B0, rows) if idx.size else None
-        solve = self._contact_solver(1.0, rows, block)
-        g, _ = self.residuals(st, rows)
+        solve = self._contact_solver(1.0, rows, block, symmetric=True)
+        g = self._position_residual(st, rows)
         mu = solve(-g)
-        st.u_vehicle += _matvec(self.P, mu.reshape(veh.n_vehicles, veh.n_rows))
+        st.u_vehicle += self.apply_P(mu.reshape(veh.n_vehicles, veh.n_rows))
         if idx.size:
             st.u_bridge -= br.inv_rows_t(B0.T @ mu[idx], rows)
-        _, gd = self.residuals(st, rows)
+        g_after, gd = self.residuals(st, rows)
         nu = solve(-gd)
-        st.v_vehicle += _matvec(self.P, nu.reshape(veh.n_vehicles, veh.n_rows))
+        st.v_vehicle += self.apply_P(nu.reshape(veh.n_vehicles, veh.n_rows))
         if idx.size:
             st.v_bridge -= br.inv_rows_t(B0.T @ nu[idx], rows)
         g_max, gd_max = float(np.max(np.abs(g))), float(np.max(np.abs(gd)))
@@ -634,8 +771,8 @@ class CondensedSolver(Solver):
             st.forces += nu / self.h
             self.events.append((st.step, g_max, gd_max, float(np.max(np.abs(nu)))))
         else:
-            self._max_correction = (max(self._max_correction[0], g_max),
-                                    max(self._max_correction[1], gd_max))
+            self._corrections.append((st.step, g_max, gd_max))
+        return g_after
 
     # -------------------------------------------------------------------- run
     def run(self, progress: bool = False, n_steps: int | None = None) -> SimulationResult:
@@ -678,8 +815,20 @@ class CondensedSolver(Solver):
         def diverged(k: int) -> str | None:
             return divergence(k, float(self.times[k]), lam[k], uv[k], bd[k, :n_p], q[k])
 
+        def first_diverged(lo: int, hi: int) -> int | None:
+            """The first recorded step in lo..hi-1 that :func:`divergence` rejects (the same
+            test on every step of a block at once)."""
+            bad = np.zeros(max(hi - lo, 0), dtype=bool)
+            for values, bounded in ((lam, False), (uv, True), (bd[:, :n_p], True), (q, False)):
+                if bad.size and values[0].size:
+                    peak = np.abs(values[lo:hi].reshape(hi - lo, -1)).max(axis=1)
+                    bad |= ~np.isfinite(peak)
+                    if bounded:
+                        bad |= peak > DIVERGENCE_DISPLACEMENT
+            return lo + int(np.argmax(bad)) if bad.any() else None
+
         self.events = []
-        self._max_correction = (0.0, 0.0)
+        self._corrections = []
         invalid: list[str] = []
         bar = progress_bar(progress, n_steps, self.solver_name)
         with self._timer("integration"), single_threaded_blas():
@@ -689,23 +838,37 @@ class CondensedSolver(Solver):
             if reason is not None:  # an absurd start: nothing to keep but the start
                 invalid.append(reason)
                 n_steps = 0
-            for k in range(n_steps):
+            # divergence is checked for blocks of steps (every step of the block: the run
+            # is cut at the first bad one as if each were checked on its own)
+            checked, k, planned = 0, 0, n_steps
+            while k < planned:
+                failure = None
                 try:
                     st = self.step(st, self.rows(k + 1))
-                except (ValueError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                except (ValueError, FloatingPointError, np.linalg.LinAlgError,
+                        SolverError) as exc:
+                    failure = exc
+                else:
+                    record(k + 1, st)
+                    k += 1
+                    if bar is not None:
+                        bar.update(1)
+                if failure is None and k - checked < _DIVERGENCE_BLOCK and k < planned:
+                    continue
+                bad = first_diverged(checked + 1, k + 1)
+                if bad is not None:
+                    invalid.append(diverged(bad) or "")
+                    n_steps = bad - 1       # keep steps 0..bad-1, the last good one
+                    break
+                if failure is not None:
+                    if isinstance(failure, SolverError):
+                        raise failure
                     # a non-finite load or state reaching a linear solve
                     invalid.append(f"diverged: the step to t = {self.times[k + 1]:.6g} s, "
-                                   f"step {k + 1}, failed: {' '.join(str(exc).split())}")
+                                   f"step {k + 1}, failed: {' '.join(str(failure).split())}")
                     n_steps = k
                     break
-                record(k + 1, st)
-                reason = diverged(k + 1)
-                if reason is not None:
-                    invalid.append(reason)
-                    n_steps = k         # keep steps 0..k, the last good one
-                    break
-                if bar is not None:
-                    bar.update(1)
+                checked = k
         if bar is not None:
             bar.close()
         if invalid:
@@ -713,6 +876,10 @@ class CondensedSolver(Solver):
             q, qd, qdd, bd, ba, uv, av, lam, drift = (
                 a[:n_t] for a in (q, qd, qdd, bd, ba, uv, av, lam, drift))
         with self._timer("output"):
+            # the steps run after a divergence inside a checked block are not kept
+            self.events = [e for e in self.events if e[0] <= n_steps]
+            kept = [c[1:] for c in self._corrections if c[0] <= n_steps]
+            max_correction = np.max(kept, axis=0) if kept else np.zeros(2)
             events = tuple(f"step {s}: position residual {g:.3e} m, velocity residual "
                            f"{gd:.3e} m/s, impulse {nu:.3e} N s"
                            for s, g, gd, nu in self.events)
@@ -720,8 +887,8 @@ class CondensedSolver(Solver):
                 n_steps=n_steps, newton_iterations=0,
                 factorisations=self.factorisations + self.bridge.factorisations,
                 wall_time=dict(self._timer.times),
-                values={"max_position_correction_m": self._max_correction[0],
-                        "max_velocity_correction_m_per_s": self._max_correction[1],
+                values={"max_position_correction_m": float(max_correction[0]),
+                        "max_velocity_correction_m_per_s": float(max_correction[1]),
                         "n_events": len(self.events)},
                 events=events, invalid_reasons=tuple(invalid))
             result = assemble_result(
