@@ -396,3 +396,19 @@ def test_progress_bar_and_input_errors(beam, beam_modes, capsys):
         solve(problem, "condensed", projection="every_step")      # unknown option name
     with pytest.raises(InputError, match="options"):
         CondensedSolver(problem, object())
+
+
+@pytest.mark.parametrize("same", [True, False], ids=["one vehicle type", "mixed train"])
+def test_per_vehicle_products_equal_the_batched_product(same):
+    """The condensed solver's per-vehicle maps: one matrix product for a train of one
+    vehicle type, a batched product otherwise; both equal the product vehicle by vehicle."""
+    from vbi_exudyn.solvers.condensed.solver import _PerVehicle
+
+    rng = np.random.default_rng(7)
+    A = rng.standard_normal((4, 5, 3))
+    if same:
+        A[:] = A[0]
+    x = rng.standard_normal((4, 3))
+    expected = np.stack([A[j] @ x[j] for j in range(4)])
+    np.testing.assert_allclose(_PerVehicle(A)(x), expected, rtol=1e-14, atol=1e-14)
+    assert (_PerVehicle(A)._AT is not None) == same

@@ -199,3 +199,27 @@ def test_two_deck_end_models_are_refused(beam, modes):
     with pytest.raises(InputError, match="rail_foundation"):
         beam_problem(beam, modes, paper_train(1), speed=30.0, dt=1e-3, run_in=5.0,
                      rail_foundation="stiff")
+
+
+@pytest.mark.parametrize("transition", [0.0, 3.0])
+@pytest.mark.parametrize("train", ["vehicles", "axle_loads"])
+def test_rows_of_a_block_of_steps_are_the_rows_of_each_step(beam, modes, transition, train):
+    """ContactLayout.rows_on_bridge (the condensed solver's block evaluation) gives, for
+    every (time, row) pair on the bridge, exactly the rows rail_rows / load_rows give at
+    that time alone (the same evaluation, batched)."""
+    loads = AxleLoads("four", np.array([0.0, 2.5, 17.5, 20.0]), np.full(4, 1.7e5))
+    problem = _problem(beam, modes, transition,
+                       train=paper_train(1) if train == "vehicles" else loads)
+    layout = problem.contact_layout()
+    times = problem.times[::37]
+    X = layout.positions(times).reshape(times.size, -1)
+    t_idx, r_idx, B = layout.rows_on_bridge(X)
+    assert 0 < t_idx.size and np.all(np.diff(t_idx) >= 0)
+    for k in range(times.size):
+        mine = t_idx == k
+        on = layout.on_bridge(X[k])
+        expected_idx = np.flatnonzero(on[layout.row_axle] if layout.n_rows else on)
+        np.testing.assert_array_equal(r_idx[mine], expected_idx)
+        one = (layout.rail_rows(X[k], expected_idx) if layout.n_rows
+               else layout.load_rows(X[k], expected_idx))
+        np.testing.assert_array_equal(B[:, mine], one)

@@ -124,19 +124,23 @@ the number of contact rows n_c (Schur complement; the time-varying part has rank
     S = \hat W^T A^{-1} W = \underbrace{W_V^T A_V^{-1} W_V}_{\text{constant, per vehicle}}
         + \hat B A_B^{-1} B_0^T,\quad \hat B = B_0 + 2 v\gamma h B_1 + v^2\beta h^2 B_2 .
 
-Per step: predictors, ``A_V⁻¹ R_V`` (batched 31 × 31 products), one bridge solve
-``A_B⁻¹ R_B`` (a division for the modal bridge; sparse triangular solves for FE), the
-rail rows of the contacts that stand on the bridge, ``B̂ A_B⁻¹ B_0ᵀ`` (``B̂ diag(d) B_0ᵀ``
-for the modal bridge; for FE through ``H = Eᵀ A_B⁻¹ E`` — the block of ``A_B⁻¹`` on the
-rail DOFs E, computed once with ``Z = A_B⁻¹ E`` — restricted to the few DOFs the
-current rows touch), one dense LU of S restricted to the vehicles that touch the bridge
-(the others keep their constant ``S_V`` block, inverted once), and the updates
+What is known before the first step is done once: the speed is constant, so every
+contact position of the run is known, and the rail rows (value, slope, curvature) and
+``B̂`` of a block of steps come from one vectorised evaluation (:class:`_RowBlocks`);
+the vehicle part of a step is two constant linear maps per vehicle
+(:meth:`CondensedSolver._vehicle_step_maps`), one matrix product each for a train of one
+vehicle type. Per step: the bridge predictors and one bridge solve ``A_B⁻¹ R_B`` (a
+division for the modal bridge; sparse triangular solves for FE), the vehicle map, the
+rows of the step, ``B̂ A_B⁻¹ B_0ᵀ`` (``B̂ diag(d) B_0ᵀ`` for the modal bridge; for FE
+through ``H = Eᵀ A_B⁻¹ E`` — the block of ``A_B⁻¹`` on the rail DOFs E, computed once
+with ``Z = A_B⁻¹ E`` — restricted to the few DOFs the current rows touch), one dense LU
+of S restricted to the vehicles that touch the bridge (a contiguous range; the others
+keep their constant ``S_V`` block, inverted once), and the updates
 ``a_V = A_V⁻¹(R_V + W_V λ)``, ``a_B = A_B⁻¹R_B − A_B⁻¹ B_0ᵀ λ`` (``Z`` rows for FE).
 No factorisation of the whole system happens in the time loop. The equivalence with
 the dense Eq. (6) is checked in the tests (:meth:`CondensedSolver.dense_condensed_system`).
 The small dense algebra runs with single-threaded BLAS (thread start-up costs more than
-it saves at these sizes); ``scenarios/benchmarks/condensed_ten_vehicles.py`` prints the
-timings.
+it saves at these sizes); ``scenarios/benchmarks/main_job.py`` prints the timings.
 
 Contact forces, drift, stabilisation
 ------------------------------------
@@ -164,7 +168,8 @@ position-level residual ``g_{n+1} = W_Vᵀ u_V − B_0 u_B − r`` drifts:
   corrections are recorded in ``result.diagnostics.values``
   (``max_position_correction_m``, of order 1e-6 m at dt = 1 ms on the arch); the
   accelerations and forces of the step are kept (they satisfy (A)). Cost: one more
-  Schur product and LU per step;
+  Schur product and a Cholesky factorisation (``Wᵀ A⁻¹ W`` is symmetric positive
+  definite) per step;
 * ``'events'``: re-seating only at the deck entry/exit steps — the pure
   acceleration-level scheme of the paper otherwise (ten vehicles on the arch, dt = 1 ms:
   drift up to 3e-4 m, car-body accelerations 2 % off the projected run);
