@@ -35,6 +35,12 @@ class CondensedOptions(SolverOptions):
         Re-seat positions and velocities on the contact constraints after every step
         (default; the drift stays at round-off), only where contacts enter or leave the
         bridge, or never (the pure acceleration-level scheme).
+    compiled : bool
+        Run the ordinary steps of the common case (modal bridge without external load,
+        vehicles under gravity, no Baumgarte terms) in the compiled loop of
+        :mod:`vbi_exudyn.solvers.condensed.kernel` (default); False: every step through
+        the reference numpy step (same results to round-off; the speed-up is what
+        ``scenarios/benchmarks/main_job.py`` measures).
     """
 
     bridge_model: str = "modal"
@@ -43,6 +49,7 @@ class CondensedOptions(SolverOptions):
     baumgarte_alpha: float = 0.0
     baumgarte_beta: float = 0.0
     constraint_projection: str = "every_step"
+    compiled: bool = True
 
     def __post_init__(self) -> None:
         check_choice(self.bridge_model, BRIDGE_MODELS, "bridge_model")
@@ -57,3 +64,5 @@ class CondensedOptions(SolverOptions):
             object.__setattr__(self, name, check_number(getattr(self, name),
                                                         "nonnegative", name))
         check_choice(self.constraint_projection, PROJECTIONS, "constraint_projection")
+        if not isinstance(self.compiled, bool):
+            raise InputError(f"compiled: must be true or false, got {self.compiled!r}")

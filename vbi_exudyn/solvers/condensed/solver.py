@@ -468,9 +468,18 @@ class CondensedSolver(Solver):
             vehicle_external_force(problem, veh, 0.0)
             if problem.external_loads.vehicle_force is None else None)
         self._row_blocks = _RowBlocks(self)
+        self.point_rows = self.bridge.point_rows()
         if nd and not self.is_force:
             self._vehicle_step_maps()
-        self.point_rows = self.bridge.point_rows()
+        # the compiled loop (kernel.py) for the ordinary steps, where it applies; steps
+        # where a contact enters or leaves the bridge are the reference step's (events)
+        self._kernel_ready = bool(nd) and not self.is_force and self._uses_kernel()
+        self._event_steps = np.flatnonzero(
+            np.any(self.on_axle[1:] != self.on_axle[:-1], axis=1)) + 1
+        self._kernel_done = np.zeros(1, dtype=np.int64)
+        self._kernel_state: tuple[np.ndarray, np.ndarray] = (np.zeros((0, 0)), np.zeros(0))
+        self._dense_point_rows = (np.ascontiguousarray(self.point_rows, dtype=float)
+                                  if self._kernel_ready else np.zeros((0, 0)))
         self.events: list[tuple[int, float, float, float]] = []
         self._corrections: list[tuple[int, float, float]] = []
         self._prev_on: np.ndarray | None = None
@@ -779,6 +788,61 @@ class CondensedSolver(Solver):
             self._corrections.append((st.step, g_max, gd_max))
         return g_after
 
+    # ------------------------------------------------------- compiled steps
+    def _uses_kernel(self) -> bool:
+        """The compiled loop (:mod:`~vbi_exudyn.solvers.condensed.kernel`) covers this
+        problem's ordinary steps: modal bridge without external load, vehicles with a
+        constant load, no Baumgarte terms (``CondensedOptions.compiled`` off: never)."""
+        return (self.options.compiled and isinstance(self.bridge, ModalBridgeOperator)
+                and not self.is_force and self.veh.n_dof > 0
+                and not (self.b_alpha or self.b_beta)
+                and self._constant_g_force is not None
+                and self.problem.external_loads.bridge_modal_force is None)
+
+    def _compiled_steps(self, st: CondensedState, k: int, planned: int,
+                        outputs: tuple[np.ndarray, ...], corrections: np.ndarray) -> int:
+        """Run the ordinary steps from step k in the compiled loop, up to the next event
+        step, the end of the current block of rows or ``planned``; returns the step
+        reached (k: none run, the reference :meth:`step` takes the next one)."""
+        if not self._kernel_ready:
+            return k
+        blocks = self._row_blocks
+        if not blocks.start <= k + 1 < blocks.stop:
+            blocks._load(k + 1)
+        nxt = np.searchsorted(self._event_steps, k + 1)
+        event = self._event_steps[nxt] if nxt < self._event_steps.size else planned + 1
+        end = min(planned, blocks.stop - 1, event - 1)
+        if end <= k:
+            return k
+        from vbi_exudyn.solvers.condensed.kernel import run_steps
+
+        bridge = self.bridge
+        assert isinstance(bridge, ModalBridgeOperator) and self._constant_g_force is not None
+        zV = np.ascontiguousarray(np.concatenate(
+            (st.u_vehicle, st.v_vehicle, st.a_vehicle), axis=1))
+        zB = np.stack((st.u_bridge, st.v_bridge, st.a_bridge))
+        q, qd, qdd, bd, ba, uv, av, lam, drift = outputs
+        self._kernel_done[0] = k
+        self.factorisations += run_steps(
+            k, end, blocks.start, zV, zB, self.apply_G.A, self._constant_g_force,
+            self.apply_H.A, self.apply_P.A, self.apply_Wt.A, self.apply_SVb_inv.A,
+            self.SV, bridge.c, bridge.k, bridge.d, self.h, self.beta, self.gamma, self.v,
+            self.projection == "every_step", self.irr_acc, self.irr_rate, blocks.B,
+            blocks.Bhat, blocks.offsets, blocks.r_idx, self._dense_point_rows,
+            q, qd, qdd, bd, ba, uv, av, lam, drift, corrections, self._kernel_done)
+        self._prev_on = self.on_axle[end]
+        self._kernel_state = (zV, zB)
+        return end
+
+    def _state_at(self, n: int, outputs: tuple[np.ndarray, ...]) -> CondensedState:
+        """The state of step n, where the compiled loop stopped."""
+        zV, zB = self._kernel_state
+        nd = self.veh.n_dof
+        lam, drift = outputs[7], outputs[8]
+        return CondensedState(n, zV[:, :nd].copy(), zV[:, nd:2 * nd].copy(),
+                              zV[:, 2 * nd:].copy(), zB[0].copy(), zB[1].copy(),
+                              zB[2].copy(), lam[n].copy(), float(drift[n]))
+
     # -------------------------------------------------------------------- run
     def run(self, progress: bool = False, n_steps: int | None = None) -> SimulationResult:
         """Integrate the whole problem (or only its first ``n_steps`` steps).
@@ -846,18 +910,25 @@ class CondensedSolver(Solver):
             # divergence is checked for blocks of steps (every step of the block: the run
             # is cut at the first bad one as if each were checked on its own)
             checked, k, planned = 0, 0, n_steps
+            outputs = (q, qd, qdd, bd, ba, uv, av, lam, drift)
+            corrections = np.zeros((n_t, 2))
             while k < planned:
                 failure = None
                 try:
-                    st = self.step(st, self.rows(k + 1))
+                    reached = self._compiled_steps(st, k, planned, outputs, corrections)
+                    if reached > k:
+                        st = self._state_at(reached, outputs)
+                    else:
+                        st = self.step(st, self.rows(k + 1))
+                        record(k + 1, st)
+                        reached = k + 1
                 except (ValueError, FloatingPointError, np.linalg.LinAlgError,
                         SolverError) as exc:
                     failure = exc
-                else:
-                    record(k + 1, st)
-                    k += 1
-                    if bar is not None:
-                        bar.update(1)
+                    reached = max(k, int(self._kernel_done[0]))
+                if bar is not None:
+                    bar.update(reached - k)
+                k = reached
                 if failure is None and k - checked < _DIVERGENCE_BLOCK and k < planned:
                     continue
                 bad = first_diverged(checked + 1, k + 1)
@@ -884,7 +955,7 @@ class CondensedSolver(Solver):
             # the steps run after a divergence inside a checked block are not kept
             self.events = [e for e in self.events if e[0] <= n_steps]
             kept = [c[1:] for c in self._corrections if c[0] <= n_steps]
-            max_correction = np.max(kept, axis=0) if kept else np.zeros(2)
+            max_correction = np.max(kept + [corrections[:n_steps + 1].max(axis=0)], axis=0)
             events = tuple(f"step {s}: position residual {g:.3e} m, velocity residual "
                            f"{gd:.3e} m/s, impulse {nu:.3e} N s"
                            for s, g, gd, nu in self.events)
