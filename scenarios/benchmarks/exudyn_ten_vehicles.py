@@ -10,12 +10,16 @@ on the command line replace fields of the loaded scenario.
 
 Prints the problem set-up time (bridge, modes — cached on disk after the first run —
 irregularity), the solver's diagnostics (wall time per phase, Newton iterations,
-factorisations), the simulated time, and the ratio wall / simulated (target: at most 5
+factorisations), the simulated time, and the ratio wall / simulated (target: at most 2
 wall seconds per simulated second on the 2-core development machine); ``--timers`` also
-prints Exudyn's computation-time breakdown.
+prints Exudyn's computation-time breakdown. Then, unless ``--no-compare``, the same
+problem with the other Newton method (``ExudynOptions.jacobian_reuse`` switched): its
+time, the speed-up of the scenario's method over it and the largest differences of the
+results.
 
     python scenarios/benchmarks/exudyn_ten_vehicles.py [--cutoff 25] [--vehicles 10]
                                                        [--dt 0.001] [--timers]
+                                                       [--no-compare]
 """
 from __future__ import annotations
 
@@ -38,6 +42,8 @@ def main() -> None:
                         help="number of vehicles (default: the scenario's)")
     parser.add_argument("--dt", type=float, default=None, help="time step [s]")
     parser.add_argument("--timers", action="store_true", help="Exudyn timers")
+    parser.add_argument("--no-compare", action="store_true",
+                        help="skip the run with jacobian_reuse switched")
     args = parser.parse_args()
 
     scenario = vbi.load_scenario(SCENARIO)
@@ -69,7 +75,7 @@ def main() -> None:
     for phase, seconds in diag.wall_time.items():
         print(f"wall time, {phase:<21}{seconds:8.2f} s")
     print(f"wall time, solve() in all       {wall:8.2f} s")
-    print(f"ratio wall / simulated          {wall / simulated:8.2f}   (target <= 5)")
+    print(f"ratio wall / simulated          {wall / simulated:8.2f}   (target <= 2)")
     print(f"Newton iterations               {diag.newton_iterations:8d}")
     print(f"factorisations                  {diag.factorisations:8d}")
     for name, value in diag.values.items():
@@ -77,6 +83,25 @@ def main() -> None:
     print(f"max constraint drift            {result.constraint_drift.max():8.1e} m")
     w = result.bridge_point("midspan_uz")[0]
     print(f"peak midspan deflection         {-1e3 * w.min():8.3f} mm")
+    if args.no_compare:
+        return
+    other = dataclasses.replace(options, jacobian_reuse=not options.jacobian_reuse)
+    t0 = time.perf_counter()
+    before = vbi.solve(problem, "exudyn", options=other)
+    wall_before = time.perf_counter() - t0
+    w0 = before.bridge_point("midspan_uz")[0]
+    print(f"jacobian_reuse={other.jacobian_reuse} (load average "
+          f"{os.getloadavg()[0]:.2f})")
+    print(f"  wall time, solve() in all     {wall_before:8.2f} s")
+    print(f"  ratio wall / simulated        {wall_before / simulated:8.2f}")
+    print(f"  Newton iterations             {before.diagnostics.newton_iterations:8d}")
+    print(f"  factorisations                {before.diagnostics.factorisations:8d}")
+    print(f"  max constraint drift          {before.constraint_drift.max():8.1e} m")
+    print(f"  peak midspan deflection       {-1e3 * w0.min():8.3f} mm")
+    print(f"speed-up of solve() over it     {wall_before / wall:8.2f}")
+    print(f"max |difference| wheel force    "
+          f"{abs(result.wheel_normal_force - before.wheel_normal_force).max():8.2e} N")
+    print(f"max |difference| midspan        {abs(w - w0).max():8.2e} m")
 
 
 if __name__ == "__main__":

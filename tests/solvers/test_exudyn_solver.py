@@ -311,3 +311,36 @@ def test_progress_bar_on_stderr_and_no_files(beam, beam_modes, tmp_path, capsys,
 def test_bad_engine_settings(kwargs):
     with pytest.raises(InputError):
         ExudynOptions(**kwargs)
+
+
+@pytest.fixture(scope="module")
+def both_newton_methods(beam, beam_modes):
+    """One 31-DOF vehicle at 180 km/h over the beam (rail foundation on), dt = 2 ms, with
+    the kept Jacobian and with a new Jacobian every step (the default)."""
+    problem = beam_problem(beam, beam_modes, paper_train(1), speed=50.0, dt=2e-3, run_in=2.0)
+    return (problem, solve(problem, "exudyn", options=ExudynOptions(jacobian_reuse=True)),
+            solve(problem, "exudyn"))
+
+
+def test_kept_jacobian_equals_a_new_jacobian_every_step(both_newton_methods):
+    """jacobian_reuse (scaled contact equations, modified Newton over the steps) gives the
+    default method's run: contact forces within 1 N (1.4e-5 of the wheel load), the
+    bridge within 1e-6 of its peak deflection, the drift at rounding level, with a small
+    fraction of the factorisations."""
+    problem, kept, every = both_newton_methods
+    np.testing.assert_allclose(kept.wheel_normal_force, every.wheel_normal_force, rtol=0,
+                               atol=1.0)
+    np.testing.assert_allclose(kept.wheelset_lateral_force, every.wheelset_lateral_force,
+                               rtol=0, atol=1.0)
+    w = every.bridge_displacement[:, 0]
+    np.testing.assert_allclose(kept.bridge_displacement[:, 0], w, rtol=0,
+                               atol=1e-6 * np.abs(w).max())
+    assert kept.constraint_drift.max() < 1e-12
+    assert every.diagnostics.factorisations == problem.n_steps
+    assert kept.diagnostics.factorisations < problem.n_steps / 5
+
+
+@pytest.mark.parametrize("kwargs", [dict(constraint_scale=0.0), dict(jacobian_reuse="yes")])
+def test_bad_newton_settings(kwargs):
+    with pytest.raises(InputError):
+        ExudynOptions(**kwargs)

@@ -136,6 +136,12 @@ class ExudynModel:
         self.mbs = self.SC.AddSystem()
         self.exu, self.ei = exu, ei
         self._contacts: list[_Contact] = []
+        self._tables: tuple[np.ndarray, np.ndarray] | None = None
+        self.constraint_scale = (float(options.constraint_scale) if options.jacobian_reuse
+                                 else 1.0)
+        #: a contact changed between its ground and bridge object in the last
+        #: :meth:`update_contacts` (the Newton Jacobian must then be renewed)
+        self.contacts_switched = False
         self._vehicle_nodes: list[list[tuple[int, int]]] = []     # per vehicle (node, coord)
         self._coordinate_loads: list[list[tuple[int, int]]] = []  # per vehicle (load, dof)
         self._linear_objects: list[tuple[int, np.ndarray]] = []   # (object, gravity vector)
@@ -245,7 +251,7 @@ class ExudynModel:
         name = f"vehicle{j + 1}_axle{a + 1}"
         marker = mbs.AddMarker(ei.MarkerNodeCoordinates(nodeNumber=node,
                                                         name=f"{name}_contact"))
-        X1 = np.ascontiguousarray(X1, dtype=float)
+        X1 = self.constraint_scale * np.ascontiguousarray(X1, dtype=float)
         offset = X1 @ np.asarray(q_ref, dtype=float)
         ground = mbs.AddObject(ei.ObjectConnectorCoordinateVector(
             markerNumbers=[self.ground_coordinates, marker], scalingMarker0=np.zeros((0, 0)),
@@ -503,19 +509,58 @@ class ExudynModel:
             raise SolverError("Exudyn static solution of the start state failed")
         sd = self.mbs.systemData
         ae = sd.GetAECoordinates()
-        self.static_lam = _STATIC_REACTION_SIGN * (np.asarray(ae)[self.ae_index]
-                                                   + np.asarray(ae)[self.ae_index_bridge])
+        self.static_lam = _STATIC_REACTION_SIGN * self.contact_multipliers(ae)
         if np.any(self.static_u_dot != 0.0):
             initial = exu.ConfigurationType.Initial
             rates = np.array(sd.GetODE2Coordinates_t(configuration=initial))
             rates[self.dof_index] = self.static_u_dot
             sd.SetODE2Coordinates_t(rates.tolist(), configuration=initial)
 
+    def contact_multipliers(self, ae: Any) -> np.ndarray:
+        """The contact multipliers (n_vehicles, n_axles, k) [N] (Exudyn's sign) in the AE
+        vector ``ae``: the sum of a contact's ground and bridge objects (the inactive
+        one's is zero), times :attr:`constraint_scale`."""
+        ae = np.asarray(ae)
+        return self.constraint_scale * (ae[self.ae_index] + ae[self.ae_index_bridge])
+
     # ------------------------------------------------------------- contact data
+    def _step_tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """Contact positions (n_steps + 1, n_vehicles, n_axles) [m] and irregularity
+        parts (n_steps + 1, n_vehicles, n_axles, k) [m] at the output times k dt,
+        evaluated once for the run (they depend on the time only) in blocks of steps."""
+        if self._tables is None:
+            lay, p = self.layout, self.problem
+            x = np.asarray(lay.positions(np.arange(p.n_steps + 1) * p.dt), dtype=float)
+            nt, nv, na = x.shape
+            rhs = np.zeros((nt, nv, na, self.k))
+            if self.k:
+                nr = lay.rows.n_rows
+                block = 2048
+                for i in range(0, nt, block):
+                    flat = x[i:i + block].reshape(-1, nv * na)
+                    r = lay.irregularity(flat)[..., 0].reshape(-1, nv, nr)
+                    rhs[i:i + block] = r[:, :, lay.axle_rows]
+            self._tables = (x, rhs)
+        return self._tables
+
+    def _step_of(self, t: float) -> int | None:
+        """Output step k with t = k dt (to 1e-9 dt), else None."""
+        dt = self.problem.dt
+        k = int(round(t / dt))
+        if 0 <= k <= self.problem.n_steps and abs(t - k * dt) <= 1e-9 * dt:
+            return k
+        return None
+
     def contact_state(self, t: float) -> ContactState:
-        """Rows and offsets of every contact constraint at time t [s] (from the layout)."""
+        """Rows and offsets of every contact constraint at time t [s] (from the layout;
+        positions and irregularity of the output times from :meth:`_step_tables`)."""
         lay = self.layout
-        x = lay.positions(t)
+        step = self._step_of(t)
+        if step is not None:
+            x_all, rhs_all = self._step_tables()
+            x = x_all[step]
+        else:
+            x = lay.positions(t)
         flat = x.reshape(-1)
         on = lay.on_bridge(x)
         nv, na, k, n = x.shape[0], x.shape[1], self.k, self.n_modes
@@ -523,7 +568,10 @@ class ExudynModel:
             return ContactState(float(t), x, on, np.zeros((nv, na, 0, n)),
                                 np.zeros((nv, na, 0)))
         nr = lay.rows.n_rows
-        rhs = lay.irregularity(flat)[:, 0].reshape(nv, nr)[:, lay.axle_rows]
+        if step is not None:
+            rhs = rhs_all[step]
+        else:
+            rhs = lay.irregularity(flat)[:, 0].reshape(nv, nr)[:, lay.axle_rows]
         rows = np.zeros((lay.n_rows, n))
         idx = np.flatnonzero(on.reshape(-1)[lay.row_axle])   # rows are zero off the bridge
         if idx.size:
@@ -546,7 +594,9 @@ class ExudynModel:
         if state.rows.shape[-2] == 0:
             return np.zeros(state.rhs.shape)
         Au = np.einsum("vakd,vd->vak", self.contact_A, u)
-        return Au - state.rows @ q - state.rhs
+        # einsum, not matmul: numpy's BLAS would start its threads for the (rows, modes)
+        # product in every step
+        return Au - np.einsum("vakn,n->vak", state.rows, q) - state.rhs
 
     # --------------------------------------------------------------- per step
     def update_contacts(self, t: float) -> ContactState:
@@ -561,9 +611,12 @@ class ExudynModel:
         on = state.on_bridge.reshape(-1)
         rhs = state.rhs.reshape(on.size, -1)
         rows = state.rows.reshape(on.size, rhs.shape[1], -1)   # C-contiguous (k, n) blocks
-        offsets = self._offset0 + rhs
+        offsets = self._offset0 + self.constraint_scale * rhs
+        if self.constraint_scale != 1.0:
+            rows = self.constraint_scale * rows
         changed = np.any(rhs != self._last_rhs, axis=1)
         self._last_rhs = rhs
+        self.contacts_switched = bool(np.any(on != self._on_bridge))
         # contacts on the bridge, entering or leaving it, or under a new irregularity
         for i in np.flatnonzero(on | self._on_bridge | changed):
             c = self._contacts[i]

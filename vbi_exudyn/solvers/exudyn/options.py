@@ -26,7 +26,8 @@ class ExudynOptions(SolverOptions):
     newton_tolerance : float
         Relative Newton tolerance [-], > 0.
     residual_force_scale : float or None
-        Scale [N] of Newton's absolute tolerance ``newton_tolerance × scale``, which
+        With ``jacobian_reuse=False``: scale [N] of Newton's absolute tolerance
+        ``newton_tolerance × scale``, which
         Exudyn compares with the residual norm divided by the number of coordinates
         (~10³ here); default (None) 10⁴ × the largest static contact force (or axle
         load), i.e. 1e-6 of a wheel load per coordinate with the default tolerance. The
@@ -56,6 +57,21 @@ class ExudynOptions(SolverOptions):
     render : bool
         Show the run in Exudyn's renderer while it integrates (needs a display) and
         wait for the window to be closed at the end. ``vbi run --render``.
+    jacobian_reuse : bool
+        False (default): a new Jacobian and sparse LU every step (one Newton update per
+        step). True: modified Newton keeps its factorised Jacobian over the steps and
+        renews it only when the iterations stop contracting (Exudyn's
+        ``modifiedNewtonContractivity``) or a contact moves between its ground and
+        bridge object; the contact equations are multiplied by :attr:`constraint_scale`
+        so that Newton's residual norm also bounds their drift. Same results to ~0.01 N
+        and drift below 1e-12 m; faster while few wheelsets are on the bridge, about
+        as fast as the default on the ten-vehicle crossing (3–5 iterations per step,
+        each dominated by the reaction forces of the bridge contact objects).
+    constraint_scale : float
+        Factor [N/m] of the contact equations with ``jacobian_reuse``, > 0: a drift of
+        1e-12 m weighs like a residual force of ``1e-12 × scale`` N. The default 1e12
+        keeps the drift below 1e-12 m and the contact forces within ~0.01 N of the
+        every-step Jacobian on the ten-vehicle case; 1e10 lets drifts of ~1e-11 m pass.
     """
 
     spectral_radius: float = 0.9
@@ -68,6 +84,8 @@ class ExudynOptions(SolverOptions):
     solution_file: str | None = None
     solution_period: float | None = None
     render: bool = False
+    jacobian_reuse: bool = False
+    constraint_scale: float = 1e12
 
     def __post_init__(self) -> None:
         radius = check_number(self.spectral_radius, "nonnegative", "spectral_radius")
@@ -81,9 +99,11 @@ class ExudynOptions(SolverOptions):
                 self.residual_force_scale, "positive", "residual_force_scale"))
         check_choice(self.vehicle_model, VEHICLE_MODELS, "vehicle_model")
         object.__setattr__(self, "threads", check_integer(self.threads, "threads", 1))
-        for flag in ("display_timers", "render"):
+        for flag in ("display_timers", "render", "jacobian_reuse"):
             if not isinstance(getattr(self, flag), bool):
                 check_choice(getattr(self, flag), (True, False), flag)
+        object.__setattr__(self, "constraint_scale", check_number(
+            self.constraint_scale, "positive", "constraint_scale"))
         object.__setattr__(self, "deformation_scale", check_number(
             self.deformation_scale, "positive", "deformation_scale"))
         if self.solution_file is not None and (not isinstance(self.solution_file, str)

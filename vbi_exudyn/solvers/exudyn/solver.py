@@ -59,9 +59,17 @@ matrices with ``vehicle_model='linear'``.)
   object's multiplier is zero; the contact force is the sum of both.
 * **Integration**: generalized-α (Exudyn's Arnold–Brüls form), index 3 (position-level
   constraints, exact for constraints that move with time), spectral radius
-  ``ExudynOptions.spectral_radius``, constant step ``problem.dt``, modified Newton
-  with the Jacobian updated at every step, sparse LU (Eigen) with the analysed pattern
-  reused.
+  ``ExudynOptions.spectral_radius``, constant step ``problem.dt``, sparse LU (Eigen)
+  with the analysed pattern reused, modified Newton with the Jacobian updated at every
+  step. With ``ExudynOptions.jacobian_reuse`` modified Newton keeps its factorised
+  Jacobian over the steps: Exudyn renews it when the iterations stop contracting, and
+  the pre-step function asks for a new one when a contact moves between its ground
+  and bridge object (a kept Jacobian would hold the old active/inactive rows); every
+  contact equation (both objects) is then multiplied by
+  ``ExudynOptions.constraint_scale`` [N/m] (``X1``, ``X0`` and the offset; the
+  multipliers come out divided by it and are multiplied back when read), so that
+  Newton's residual norm, which adds forces [N] and constraint residuals, bounds the
+  drift as well as the forces.
 * **Initial state**: every vehicle in static equilibrium on the rigid approach with the
   contacts at their t = 0 rail heights: first the linear equilibrium (on level rails
   :func:`~vbi_exudyn.vehicles.static_equilibrium`), then Exudyn's static solver from there,
@@ -132,10 +140,17 @@ an inactive bridge object are not multiplied; (2) a continuous rail at the bridg
 avoids the height and slope jumps that cost extra Newton iterations and ruin the
 multipliers; (3) the analysed sparsity pattern is
 reused by the sparse LU; (4) the pre-step work is vectorised (one rail
-evaluation for the contacts on the bridge, only changed parameters sent); (5) Newton's
-absolute tolerance is scaled to the wheel loads
-(:attr:`ExudynOptions.residual_force_scale`), so that the one update per step that the
-almost linear equations need is accepted.
+evaluation for the contacts on the bridge, only changed parameters sent; the contact
+positions and irregularity of every output time evaluated once for the run; numpy on
+one BLAS thread during the integration); (5) Newton's absolute tolerance is scaled to
+the wheel loads (:attr:`ExudynOptions.residual_force_scale`); (6) optionally the kept
+Jacobian (``jacobian_reuse``): the factorisation and Jacobian are more than half of a
+step, but with the train on the bridge the kept Jacobian needs 3–5 iterations per step,
+each dominated by the reaction forces of the bridge objects (the n × n identity marker
+Jacobian of every bridge object and the 3 × n × n product of every active one), so on
+the ten-vehicle job it is about as fast as a new Jacobian every step; it pays while
+few wheelsets are on the bridge. (A single contact object for all wheelsets with
+Python constraint and Jacobian functions was measured slower than both.)
 ``scenarios/benchmarks/exudyn_ten_vehicles.py`` prints the timings (Exudyn's own
 breakdown with ``display_timers=True``).
 """
@@ -147,6 +162,7 @@ from pathlib import Path
 import numpy as np
 
 from vbi_exudyn._util.files import atomic_path
+from vbi_exudyn._util.threads import single_threaded_blas
 from vbi_exudyn.errors import SolverError
 from vbi_exudyn.problem import VBIProblem
 from vbi_exudyn.results.result import Diagnostics, SimulationResult
@@ -187,8 +203,13 @@ def _simulation_settings(model: ExudynModel, options: ExudynOptions) -> object:
     ga.computeInitialAccelerations = False
     nt = ti.newton
     nt.useModifiedNewton = True
-    nt.modifiedNewtonJacUpdatePerStep = True
     nt.relativeTolerance = float(options.newton_tolerance)
+    if options.jacobian_reuse:
+        # keep the LU over the steps (the contact equations are scaled to forces, so
+        # that the residual norm also bounds the constraint drift)
+        nt.modifiedNewtonJacUpdatePerStep = False
+    else:
+        nt.modifiedNewtonJacUpdatePerStep = True
     scale = options.residual_force_scale
     if scale is None:
         scale = 1e4 * (float(np.max(np.abs(model.static_lam))) if model.static_lam.size
@@ -276,7 +297,7 @@ class _Recorder:
         if m.ae_index.size:
             ae = sd.GetAECoordinates()
             # the inactive object of a contact has a zero multiplier
-            self.lam[k] = ae[m.ae_index] + ae[m.ae_index_bridge]
+            self.lam[k] = m.contact_multipliers(ae)
         state = self._states.pop(k, None)
         if state is not None and m.ae_index.size:
             self.drift[k] = float(np.max(np.abs(m.residual(state, self.u[k], self.q[k]))))
@@ -292,7 +313,10 @@ class ContactUpdater:
        (:func:`~vbi_exudyn.solvers.common.divergence`; the reason is kept in
        :attr:`invalid`),
     3. sends the contact rows and offsets, the train's travel and the loads of time t
-       (:meth:`ExudynModel.update_contacts`, :meth:`ExudynModel.update_loads`).
+       (:meth:`ExudynModel.update_contacts`, :meth:`ExudynModel.update_loads`),
+    4. with ``ExudynOptions.jacobian_reuse``, asks the solver (``mbs.sys
+       ['dynamicSolver']``, stored by ``SolveDynamic(..., storeSolver=True)``) for a new
+       Jacobian when a contact moved between its ground and bridge object.
 
     Ctrl-C during the integration sets :attr:`interrupted` and stops it.
 
@@ -342,6 +366,10 @@ class ContactUpdater:
             self.last_good = k - 1
             rec.keep_state(k, model.update_contacts(t))
             model.update_loads(t)
+            if model.contacts_switched and model.options.jacobian_reuse:
+                # a kept Jacobian would still hold the old active/inactive contact rows
+                if not self._request_jacobian(mbs):
+                    return False
             if self.bar is not None and k - self._shown >= _PROGRESS_EVERY:
                 self.bar.update(k - self._shown)     # type: ignore[attr-defined]
                 self._shown = k
@@ -349,6 +377,17 @@ class ContactUpdater:
         except KeyboardInterrupt:     # re-raised after Exudyn has returned
             self.interrupted = True
             return False
+
+    def _request_jacobian(self, mbs: object) -> bool:
+        """Ask Exudyn's running solver for a new Jacobian in the coming step (False, with
+        the reason in :attr:`invalid`, when the solver is not reachable)."""
+        solver = getattr(mbs, "sys", {}).get("dynamicSolver")
+        if solver is None:
+            self.invalid.append("stopped: jacobian_reuse needs the solver in "
+                                "mbs.sys['dynamicSolver'] (SolveDynamic(..., storeSolver=True))")
+            return False
+        solver.conv.jacobianUpdateRequested = True
+        return True
 
     def close_bar(self) -> None:
         """Complete and close the progress bar (if any)."""
@@ -458,7 +497,8 @@ class ExudynSimulation:
         ok: bool | None = None
         failure = ""
         try:
-            with self._timer("integration"):
+            # the pre-step function's small numpy products on one BLAS thread
+            with self._timer("integration"), single_threaded_blas():
                 ok = self.mbs.SolveDynamic(self.settings,
                                            solverType=exu.DynamicSolverType.GeneralizedAlpha,
                                            storeSolver=True)
