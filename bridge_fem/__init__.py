@@ -9,7 +9,8 @@ Layout
 ------
 ``model``, ``sections``, ``assembly``, ``statics``, ``modal``
     the model builder, cross-sections and materials, assembly, static solves and mode
-    checks, modal analysis;
+    checks, modal analysis; ``ritz``: static-correction (load-dependent Ritz) vectors
+    appended to a truncated modal basis for loads along the rails;
     ``member_forces``: element end and section forces (static or by mode superposition);
 ``elements/``
     the element kernels: ``beam``, ``truss``, ``shell``;
@@ -34,6 +35,8 @@ only as re-export shims, two names for every module, which costs more than the f
 grouping gains.
 """
 from bridge_fem.errors import FEModelError
+from bridge_fem.ritz import StaticCorrection, static_correction_basis
 from bridge_fem.sections import BeamSection, Material, ShellSection, TrussSection
 
-__all__ = ["FEModelError", "Material", "BeamSection", "ShellSection", "TrussSection"]
+__all__ = ["FEModelError", "Material", "BeamSection", "ShellSection", "TrussSection",
+           "StaticCorrection", "static_correction_basis"]

@@ -50,7 +50,12 @@ from bridge_fem.errors import FEModelError
 from bridge_fem.model import FEModel
 from bridge_fem.statics import check_mechanisms, check_zero_stiffness, lowest_eigenpairs, reduce
 
-MODE_CLASSES = ("vertical", "lateral", "torsional", "longitudinal", "local")
+#: Class of the static-correction vectors appended to a basis (:mod:`bridge_fem.ritz`).
+STATIC_CORRECTION_CLASS = "static_correction"
+#: Mode classes: the four global classes and 'local' of :func:`classify_modes`, then the
+#: class of added static-correction vectors (not a natural mode).
+MODE_CLASSES = ("vertical", "lateral", "torsional", "longitudinal", "local",
+                STATIC_CORRECTION_CLASS)
 
 #: Materials of EN 1991-2 Table 6.6, with (ζ [%] for L >= 20 m, increase [%/m] below 20 m)
 EN1991_DAMPING: dict[str, tuple[float, float]] = {
@@ -364,6 +369,10 @@ class ModalTruncation:
         Frequency of the last kept mode [Hz].
     rule : str
         The rule in words, for reports.
+    static_correction : int
+        Static-correction vectors appended after the modes (:mod:`bridge_fem.ritz`;
+        counted in ``n_modes``, ``highest_frequency_hz`` is then their highest
+        pseudo-frequency); 0 for a plain modal basis.
     """
 
     n_modes_requested: int | None
@@ -371,6 +380,7 @@ class ModalTruncation:
     n_modes: int
     highest_frequency_hz: float
     rule: str
+    static_correction: int = 0
 
 
 @dataclass(frozen=True)

@@ -89,7 +89,7 @@ import numpy as np
 from bridge_fem.elements.beam import beam_local_axes
 from bridge_fem.errors import FEModelError
 from bridge_fem.member_forces import section_functionals
-from bridge_fem.modal import ModalBridge
+from bridge_fem.modal import STATIC_CORRECTION_CLASS, ModalBridge
 from bridge_fem.modal_file import ModalModelFile, fields_equal
 from bridge_fem.modal_import import rail_table_from_shapes, track_pairs
 from bridge_fem.model import FEModel
@@ -97,6 +97,7 @@ from bridge_fem.track import ModalRailRows, ModalRailTable, RailFoundation, Rail
 from vbi_exudyn._util.budget import MAX_STEPS, MAX_VEHICLES, check_budget, check_count
 from vbi_exudyn._util.checks import check_number
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.io.cache import cached_foundation_table
 from vbi_exudyn.track.irregularity import TrackIrregularity, no_irregularity
 from vbi_exudyn.track.layout import ContactLayout, windowed_rows
 from vbi_exudyn.vehicles.dofs import GRAVITY
@@ -467,7 +468,12 @@ class VBIProblem:
                      result_bytes(n_steps, self.bridge.n_modes, n_outputs,
                                   self.n_vehicles, n_dof, self.axle_offsets.shape[1]),
                      f"dt: {self.dt:g} s")
+        # the natural modes only: static-correction coordinates (bridge_fem.ritz) carry a
+        # quasi-static response, their pseudo-frequencies are no periods to resolve
         frequencies = np.asarray(self.bridge.frequencies_hz, dtype=float)
+        classes = np.asarray(self.bridge.mode_class)
+        if classes.shape == frequencies.shape:
+            frequencies = frequencies[classes != STATIC_CORRECTION_CLASS]
         check_accuracy(self.dt, float(frequencies.min()) if frequencies.size else None,
                        float(frequencies.max()) if frequencies.size else None,
                        self.speed, self.irregularity.shortest_wavelength_m)
@@ -618,17 +624,27 @@ class VBIProblem:
 
     @cached_property
     def _modal_rail_tables(self) -> tuple[ModalRailTable, ModalRailTable]:
-        return self._through_foundation(self.track.left_table, self.track.right_table)
+        return self._through_foundation(self.track.left_table, self.track.right_table,
+                                        cached=True)
 
-    def _through_foundation(self, left: ModalRailTable, right: ModalRailTable
-                            ) -> tuple[ModalRailTable, ModalRailTable]:
+    def _through_foundation(self, left: ModalRailTable, right: ModalRailTable,
+                            cached: bool = False) -> tuple[ModalRailTable, ModalRailTable]:
         """Both rail tables seen through :attr:`rail_foundation` (one convolution when
-        both rails are one line, e.g. a beam bridge)."""
+        both rails are one line, e.g. a beam bridge); ``cached``: through the on-disk
+        cache (:func:`vbi_exudyn.io.cache.cached_foundation_table`; the modal tables of
+        ``track``, not the large full-FE tables of a solver)."""
         if self.rail_foundation is None:
             return left, right
-        on_left = left.on_foundation(self.rail_foundation)
+        foundation = self.rail_foundation
+
+        def through(table: ModalRailTable) -> ModalRailTable:
+            if cached:
+                return cached_foundation_table(table, foundation)
+            return table.on_foundation(foundation)
+
+        on_left = through(left)
         same = right is left or right.rail is left.rail
-        return on_left, (on_left if same else right.on_foundation(self.rail_foundation))
+        return on_left, (on_left if same else through(right))
 
     def rail_tables(self, left_table: ModalRailTable | None = None,
                     right_table: ModalRailTable | None = None

@@ -15,7 +15,11 @@ vehicle at midspan (modal sum against the FE static solution), which needs no ti
 integration.
 
     python scenarios/validation/mode_convergence.py [--cutoffs 10 15 20 25 30 40]
-        [--vehicles 10]
+        [--vehicles 10] [--solver exudyn|condensed] [--static-correction N ...] [--fe]
+
+``--static-correction N``: every cutoff but the finest is also run with N
+static-correction vectors (``[bridge] static_correction``, :mod:`bridge_fem.ritz`);
+``--fe`` (condensed solver): the full FE bridge is run too and is the reference.
 
 Result (default arch after the issue-3 calibration, 254 modes up to 59.8 Hz; the wall
 times are printed by the script)::
@@ -38,10 +42,61 @@ within 2.5 %. The *static* deflection under a single vehicle converges more slow
 which the moving train averages out); quasi-static checks against the FE solution use
 every mode up to 40 Hz (tests/paper/test_exudyn_arch.py). For deck-acceleration checks against
 EN 1990 A2 use the code's own rule, every mode up to max(30 Hz, 1.5 f1, f3).
+
+Static-correction bases against the full FE bridge (issue 17; condensed solver, the same
+scenario; the Rayleigh α, β come from modes 1 and 2, so every basis and the FE bridge
+have the same damping matrix)::
+
+    python scenarios/validation/mode_convergence.py --solver condensed \
+        --cutoffs 15 20 25 60 --static-correction 64 128 --fe
+
+    static: 15 / 20 / 25 / 60 Hz -> +4.4 / +3.8 / +2.4 / -0.4 %; with 64 vectors on
+            15 / 20 / 25 Hz +0.03 / +0.02 / +0.04 %, with 128 vectors +0.02 / +0.02 / +0.01 %
+    basis   modes  defl mm          uplift mm        |P1-P0| kN       a_cb m/s²
+      a_cb,bogie       a_deck m/s²
+    full FE 13030  2.917            0.1319           19.88            0.198
+      0.804            0.228
+         15    45  2.832 (-2.9%)    0.1310 (-0.7%)   19.94 (+0.3%)    0.193 (-2.4%)
+      0.808 (+0.5%)    0.190 (-16.7%)
+         20    71  2.916 (-0.0%)    0.1316 (-0.2%)   19.85 (-0.2%)    0.194 (-1.9%)
+      0.801 (-0.4%)    0.189 (-17.2%)
+         25    94  2.917 (+0.0%)    0.1412 (+7.1%)   19.76 (-0.6%)    0.197 (-0.4%)
+      0.806 (+0.2%)    0.211 (-7.5%)
+         60   254  2.918 (+0.0%)    0.1322 (+0.2%)   19.84 (-0.2%)    0.198 (+0.2%)
+      0.804 (-0.0%)    0.206 (-9.7%)
+      15+64   109  2.913 (-0.1%)    0.1314 (-0.4%)   19.89 (+0.0%)    0.198 (+0.2%)
+      0.804 (-0.0%)    0.206 (-9.7%)
+      25+64   158  2.916 (-0.0%)    0.1319 (+0.0%)   19.88 (-0.0%)    0.197 (-0.4%)
+      0.804 (-0.0%)    0.218 (-4.5%)
+      25+96   190  2.916 (-0.0%)    0.1318 (-0.1%)   19.87 (-0.1%)    0.198 (+0.0%)
+      0.804 (+0.0%)    0.223 (-2.3%)
+     20+128   199  2.916 (-0.0%)    0.1319 (+0.0%)   19.87 (-0.1%)    0.198 (+0.2%)
+      0.804 (-0.0%)    0.225 (-1.4%)
+     25+128   222  2.916 (-0.0%)    0.1319 (+0.0%)   19.87 (-0.1%)    0.198 (+0.2%)
+      0.804 (-0.0%)    0.224 (-1.8%)
+
+(25+96 from a separate run of the same scenario and solver; the rows 20+64 and 15+128 of
+the run are left out: between their neighbours.) Wall time per run on the loaded 2-core
+development machine: 25 Hz 8-12 s, 25+96 / 25+128 15-17 s, 60 Hz 18 s, full FE 177 s.
+
+Recommendation (accuracy per cost; the defaults are left to the maintainers): every mode
+up to **25 Hz plus 96 static-correction vectors** (``static_correction = 96``, 190
+coordinates). Against the full FE bridge it is within 0.1 % on every peak but the deck
+acceleration (-2.3 %), and within 0.15 % of the peak rail deflection under moving axle
+forces (scenarios/validation/static_correction.py; the plain 25 Hz basis 4.0 %, the
+plain 60 Hz basis 1.0 %), at about 1.5-2 times the step cost of the plain 25 Hz basis and
+less than the 60 Hz basis. The plain bases do not converge to the FE bridge in the deck
+acceleration (the 60 Hz basis is 9.7 % low: the 60 Hz reference of the table above is
+not converged in it) nor in the up-lift under the first half span (+7.1 % at 25 Hz): both
+carry the quasi-static local deck response that the correction adds. Lowering the cutoff
+under the correction saves little (15 Hz + 64 misses 9.7 % of the deck acceleration); for
+the deck acceleration within 1.5 %, 128 vectors (20 or 25 Hz).
 """
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import os
 import time
 from pathlib import Path
 
@@ -89,7 +144,7 @@ def _midspan_node(problem) -> int:
 
 def static_truncation(problems: dict) -> list:
     """Relative error of the modal static midspan deflection under one vehicle at
-    midspan, for each cutoff's problem (modal sum against the FE static solution)."""
+    midspan, for each basis's problem (modal sum against the FE static solution)."""
     vehicle = paper_train(1).vehicles[0]
     loads = static_equilibrium(vehicle).wheel_loads
     first = next(iter(problems.values()))
@@ -102,55 +157,82 @@ def static_truncation(problems: dict) -> list:
     dof = 6 * _midspan_node(first) + 2
     exact = solve_static(model, F)[dof]
     out = []
-    for fc, problem in problems.items():
+    for label, problem in problems.items():
         m = problem.bridge
         modal_static = m.phi[dof] @ ((m.phi.T @ F) / m.omega ** 2)
-        out.append((fc, m.n_modes, 1e3 * exact, 1e3 * modal_static, modal_static / exact - 1))
+        out.append((label, m.n_modes, 1e3 * exact, 1e3 * modal_static,
+                    modal_static / exact - 1))
     return out
+
+
+def _label(fc: float, n: int) -> str:
+    """Basis label: the cutoff [Hz], and '+N' static-correction vectors."""
+    return f"{fc:g}" + (f"+{n}" if n else "")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cutoffs", type=float, nargs="+", default=[10, 15, 20, 25, 30, 40])
     parser.add_argument("--vehicles", type=int, default=10)
+    parser.add_argument("--solver", choices=("exudyn", "condensed"), default="exudyn")
+    parser.add_argument("--static-correction", type=int, nargs="*", default=[],
+                        metavar="N", help="also run every cutoff but the finest with N "
+                        "static-correction vectors ([bridge] static_correction)")
+    parser.add_argument("--fe", action="store_true",
+                        help="with --solver condensed: also the full FE bridge "
+                        "(bridge_model = 'fe'), the reference of the differences")
     args = parser.parse_args()
+    if args.fe and args.solver != "condensed":
+        parser.error("--fe needs --solver condensed")
     cutoffs = sorted(args.cutoffs)
     scenario = vbi.override_scenario(vbi.load_scenario(SCENARIO),
                                      {"train.n_vehicles": args.vehicles})
-    options = scenario.solver_options("exudyn")
-    problems = {fc: vbi.build_problem(vbi.override_scenario(scenario,
-                                                          {"bridge.modes_cutoff_hz": fc}))
-                for fc in cutoffs}
-    full = problems[cutoffs[-1]].bridge
+    options = scenario.solver_options(args.solver)
+    bases = [(fc, 0) for fc in cutoffs] + [(fc, n) for n in sorted(args.static_correction)
+                                           for fc in cutoffs[:-1]]
+    problems = {_label(fc, n): vbi.build_problem(vbi.override_scenario(
+        scenario, {"bridge.modes_cutoff_hz": fc,
+                   **({"bridge.static_correction": n} if n else {})}))
+        for fc, n in bases}
+    finest = _label(cutoffs[-1], 0)
+    full = problems[finest].bridge
     vertical = full.frequencies_hz[full.modes_of_class("vertical")]
     print(f"arch: {full.n_modes} modes up to {full.frequencies_hz[-1]:.2f} Hz; "
           f"first vertical-class modes at "
           f"{', '.join(f'{f:.2f}' for f in vertical[:3])} Hz")
 
     print("\nstatic midspan deflection under one vehicle at midspan (FE static vs modal sum)")
-    print(f"{'cutoff Hz':>9} {'modes':>5} {'FE mm':>8} {'modal mm':>9} {'error':>8}")
-    for fc, k, exact, approx, err in static_truncation(problems):
-        print(f"{fc:9.1f} {k:5d} {exact:8.4f} {approx:9.4f} {err:8.2%}")
+    print(f"{'basis Hz':>9} {'modes':>5} {'FE mm':>8} {'modal mm':>9} {'error':>8}")
+    for label, k, exact, approx, err in static_truncation(problems):
+        print(f"{label:>9} {k:5d} {exact:8.4f} {approx:9.4f} {err:8.2%}")
 
-    rows = []
-    for fc in cutoffs:
-        problem = problems[fc]
+    rows = {}
+    for label, problem in problems.items():
         t0 = time.perf_counter()
-        result = vbi.solve(problem, "exudyn", options=options)
-        rows.append(run_metrics(result, problem, time.perf_counter() - t0))
-        r = rows[-1]
-        print(f"  ran {fc:g} Hz: {r['modes']} modes, wall {r['wall']:.1f} s", flush=True)
-    ref = rows[-1]
-    print(f"\n{args.vehicles} vehicles, 300 km/h, German low irregularity, dt = 1 ms "
-          f"(differences to the {cutoffs[-1]:g} Hz basis in brackets)")
-    head = (f"{'cutoff':>6} {'modes':>5} {'defl mm':>14} {'uplift mm':>9} {'|P1-P0| kN':>15} "
+        result = vbi.solve(problem, args.solver, options=options)
+        rows[label] = run_metrics(result, problem, time.perf_counter() - t0)
+        r = rows[label]
+        print(f"  ran {label} Hz: {r['modes']} modes, wall {r['wall']:.1f} s", flush=True)
+    ref, ref_name = rows[finest], f"{finest} Hz basis"
+    if args.fe:  # the same problem (Rayleigh alpha, beta of modes 1, 2) on the FE bridge
+        problem = problems[finest]
+        t0 = time.perf_counter()
+        result = vbi.solve(problem, "condensed",
+                           options=dataclasses.replace(options, bridge_model="fe"))
+        ref = rows["FE"] = {**run_metrics(result, problem, time.perf_counter() - t0),
+                            "modes": problem.fe_model.free_dofs.size}
+        ref_name = "full FE bridge (its free DOFs under 'modes')"
+    print(f"\n{args.vehicles} vehicles, 300 km/h, German low irregularity, dt = 1 ms, "
+          f"{args.solver} solver (differences to the {ref_name} in brackets; "
+          f"'+N': N static-correction vectors; load {os.getloadavg()[0]:.2f})")
+    head = (f"{'basis':>6} {'modes':>5} {'defl mm':>14} {'uplift mm':>9} {'|P1-P0| kN':>15} "
             f"{'P1 min kN':>9} {'a_cb m/s2':>15} {'a_cb,bogie':>15} {'a_deck m/s2':>15} "
             f"{'wall s':>7} {'s/s':>5}")
     print(head)
-    for fc, r in zip(cutoffs, rows):
+    for label, r in rows.items():
         def rel(key, r=r):
             return f"({(r[key] - ref[key]) / ref[key]:+6.1%})"
-        print(f"{fc:6.1f} {r['modes']:5d} {r['defl']:6.3f} {rel('defl')} {r['uplift']:9.4f} "
+        print(f"{label:>6} {r['modes']:5d} {r['defl']:6.3f} {rel('defl')} {r['uplift']:9.4f} "
               f"{r['dP']:6.2f} {rel('dP')} {r['Pmin']:9.2f} {r['acc_cb']:6.3f} "
               f"{rel('acc_cb')} {r['acc_cb_bogie']:6.3f} {rel('acc_cb_bogie')} "
               f"{r['acc_deck']:6.3f} {rel('acc_deck')} {r['wall']:7.1f} "

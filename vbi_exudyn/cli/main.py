@@ -49,18 +49,21 @@ from __future__ import annotations
 
 import argparse
 import sys
-from importlib import metadata
+from collections.abc import Sequence
+from importlib import import_module, metadata
 
 from bridge_fem.errors import FEModelError
 from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt
-from vbi_exudyn.cli import check, compare, export, modal, report, run, sweep, vehicle, view
 from vbi_exudyn.cli._warnings import deferred_warnings, release_warnings
 from vbi_exudyn.errors import InputError, SolverError
 
 __all__ = ["INTERRUPTED", "build_parser", "main"]
 
-#: the sub-command modules, in the order of ``vbi --help``
-_COMMANDS = (modal, run, view, report, export, compare, vehicle, sweep, check)
+#: the sub-command modules of :mod:`vbi_exudyn.cli`, in the order of ``vbi --help``;
+#: imported only when needed (:func:`build_parser`): ``vbi run`` does not load the
+#: modules of ``vbi check`` or ``vbi sweep`` (the EN 1991 check, Dask, ...)
+_COMMANDS = ("modal", "run", "view", "report", "export", "compare", "vehicle", "sweep",
+             "check")
 
 
 def _version() -> str:
@@ -72,14 +75,38 @@ def _version() -> str:
         return "unknown"
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``vbi`` argument parser with every sub-command."""
+def _named_command(argv: Sequence[str]) -> str | None:
+    """The sub-command ``argv`` names: its first argument that is not an option, if it
+    is one of :data:`_COMMANDS` (the only options before it, ``-h`` and ``--version``,
+    take no value), else None."""
+    for arg in argv:
+        if not arg.startswith("-"):
+            return arg if arg in _COMMANDS else None
+    return None
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The ``vbi`` argument parser.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments it will parse. When they name a sub-command, only that sub-command's
+        module is imported and added (the parser parses ``argv`` exactly as the full one);
+        otherwise (None, no or an unknown sub-command: ``vbi --help``, ``vbi --version``,
+        the usage error) every sub-command is.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+    """
     parser = argparse.ArgumentParser(prog="vbi", description="3D vehicle-bridge interaction")
     parser.add_argument("--version", action="version", version=f"vbi-exudyn {_version()}",
                         help="print the package version and exit")
     sub = parser.add_subparsers(dest="command", required=True)
-    for command in _COMMANDS:
-        command.add_parser(sub)
+    named = None if argv is None else _named_command(argv)
+    for name in _COMMANDS if named is None else (named,):
+        import_module(f"vbi_exudyn.cli.{name}").add_parser(sub)
     return parser
 
 
@@ -94,7 +121,8 @@ INTERRUPTED = 130
 def main(argv: list[str] | None = None) -> int:
     """Run the ``vbi`` command; returns the exit status (module docstring: 0 ok, 1
     failed, 2 bad input, 3 invalid results, 130 interrupted)."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(argv).parse_args(argv)
     with handle_interrupts(), deferred_warnings(args.command) as held:
         try:
             status = args.func(args)

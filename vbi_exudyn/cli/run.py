@@ -48,7 +48,6 @@ from vbi_exudyn.studies.outputs import (
     write_run_outputs,
 )
 from vbi_exudyn.studies.run import solve_scenario
-from vbi_exudyn.viz.deformed import write_deformed_series, write_fig4
 
 __all__ = ["DEFAULT_VTK_STEP", "MAX_VTK_FRAMES", "INVALID", "add_parser", "command",
            "exudyn_extras"]
@@ -148,6 +147,9 @@ def _write_deformed_outputs(out_dir: Path, problem: VBIProblem, result: Simulati
     bridge, :func:`vbi_exudyn.viz.deformed.paper_instants`) and, with ``vtk_step`` [s],
     bridge.vtu and bridge_deformed.pvd with a frame every ``vtk_step`` over the run (the
     frames in the subfolder bridge_deformed/); returns the paths written."""
+    # imported here: the VTK writer (meshio) only for the runs that ask for these files
+    from vbi_exudyn.viz.deformed import write_deformed_series, write_fig4
+
     paths = [write_fig4(out_dir / "fig4.png", problem.fe_model, problem.bridge, result)]
     written = ["fig4.png"]
     if vtk_step is not None:

@@ -35,15 +35,21 @@ from __future__ import annotations
 
 import json
 import tomllib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import xarray as xr
 
 from vbi_exudyn.results.result import RAIL_FIELDS, Diagnostics, SimulationResult
 from vbi_exudyn.vehicles.dofs import DOF_LABELS
 
-__all__ = ["VARIABLES", "DIMENSIONS", "RAILS", "result_dataset", "dataset_result", "FORMAT"]
+if TYPE_CHECKING:  # xarray (with pandas and dask) is imported where a Dataset is made
+    import xarray as xr
+
+__all__ = ["VARIABLES", "DIMENSIONS", "RAILS", "result_dataset", "dataset_result", "FORMAT",
+           "ResultVariable", "result_variables"]
+
+#: one variable of :func:`result_dataset`: name, dimensions, values, attributes
+ResultVariable = tuple[str, tuple[str, ...], np.ndarray, dict[str, Any]]
 
 #: the ``format`` attribute of a result dataset / file
 FORMAT = "vbi-exudyn result 2"
@@ -133,14 +139,26 @@ def _scenario_attrs(text: str) -> dict[str, Any]:
             "irregularity": irregularity}
 
 
-def result_dataset(result: SimulationResult) -> xr.Dataset:
-    """The result as a labelled dataset (module docstring); arrays are not copied."""
+def result_variables(result: SimulationResult
+                     ) -> tuple[list[ResultVariable], list[ResultVariable], dict[str, Any]]:
+    """The content of :func:`result_dataset` as plain NumPy arrays, without xarray: the
+    data variables and the coordinates, each in dataset order, and the attributes (the
+    result file's writer, :func:`vbi_exudyn.results.file.write_result`, writes them as
+    they are; arrays are not copied).
+
+    Returns
+    -------
+    data_vars, coords : list of (name, dims, values, attrs)
+        Label coordinates are object arrays of str.
+    attrs : dict
+        The dataset attributes (module docstring).
+    """
     n_v, n_a = np.asarray(result.static_wheel_load).shape[:2]
     n_dof = np.asarray(result.vehicle_displacement).shape[2]
     n_modes = np.asarray(result.modal_displacement).shape[1]
     points = tuple(result.bridge_point_names)
     has_rails = np.asarray(result.rail_x).size > 0
-    data_vars = {}
+    data_vars: list[ResultVariable] = []
     for name, (dims, units, long_name) in VARIABLES.items():
         if name == "time":
             continue
@@ -149,35 +167,50 @@ def result_dataset(result: SimulationResult) -> xr.Dataset:
             continue                     # unknown (an older result): not stored
         if name in RAIL_FIELDS and not has_rails:
             continue
-        data_vars[name] = (dims, value, {"units": units, "long_name": long_name})
-    coords: dict[str, Any] = {
-        "time": ("time", np.asarray(result.time),
-                 {"units": "s", "long_name": "time", "standard_name": "time"}),
-        "mode": ("mode", np.arange(1, n_modes + 1), {"long_name": "mode number"}),
-        "point": ("point", np.array(points, dtype=object), {"long_name": "output point"}),
-        "point_dof": ("point", np.array([p.rsplit("_", 1)[-1] for p in points],
-                                        dtype=object)),
-        "point_unit": ("point", np.array(["rad" if p.rsplit("_", 1)[-1].startswith("r")
-                                          else "m" for p in points], dtype=object)),
-        "member": ("member", np.array(result.member_force_names, dtype=object),
-                   {"long_name": "member output"}),
-        "member_unit": ("member", np.array(result.member_force_units, dtype=object)),
-        "vehicle": ("vehicle", np.arange(1, n_v + 1), {"long_name": "vehicle, front first"}),
-        "vehicle_dof": ("vehicle_dof", np.array(_dof_labels(n_dof), dtype=object)),
-        "axle": ("axle", np.arange(1, n_a + 1), {"long_name": "axle of the vehicle"}),
-        **{dim: (dim, np.array(labels, dtype=object)) for dim, labels in DIMENSIONS.items()},
-    }
+        data_vars.append((name, dims, value, {"units": units, "long_name": long_name}))
+
+    def labels(values: Any) -> np.ndarray:
+        return np.array(values, dtype=object)
+
+    coords: list[ResultVariable] = [
+        ("time", ("time",), np.asarray(result.time),
+         {"units": "s", "long_name": "time", "standard_name": "time"}),
+        ("mode", ("mode",), np.arange(1, n_modes + 1), {"long_name": "mode number"}),
+        ("point", ("point",), labels(points), {"long_name": "output point"}),
+        ("point_dof", ("point",), labels([p.rsplit("_", 1)[-1] for p in points]), {}),
+        ("point_unit", ("point",), labels(["rad" if p.rsplit("_", 1)[-1].startswith("r")
+                                           else "m" for p in points]), {}),
+        ("member", ("member",), labels(result.member_force_names),
+         {"long_name": "member output"}),
+        ("member_unit", ("member",), labels(result.member_force_units), {}),
+        ("vehicle", ("vehicle",), np.arange(1, n_v + 1), {"long_name": "vehicle, front first"}),
+        ("vehicle_dof", ("vehicle_dof",), labels(_dof_labels(n_dof)), {}),
+        ("axle", ("axle",), np.arange(1, n_a + 1), {"long_name": "axle of the vehicle"}),
+        *((dim, (dim,), labels(values), {}) for dim, values in DIMENSIONS.items()),
+    ]
     if has_rails:
-        coords["rail"] = ("rail", np.array(RAILS, dtype=object),
-                          {"long_name": "rail of the loaded track, left = +y"})
+        coords.append(("rail", ("rail",), labels(RAILS),
+                       {"long_name": "rail of the loaded track, left = +y"}))
     if len(result.mode_class) == n_modes:
-        coords["mode_class"] = ("mode", np.array(result.mode_class, dtype=object))
+        coords.append(("mode_class", ("mode",), labels(result.mode_class), {}))
     attrs = {"format": FORMAT, "Conventions": "CF-1.8", "solver": result.solver,
              "scenario_text": result.scenario_text, "seed": json.dumps(result.seed),
              "versions": json.dumps(result.versions), "wall_time": result.wall_time,
              "diagnostics": json.dumps(result.diagnostics.as_dict()),
              "bridge_span": result.bridge_span, **_scenario_attrs(result.scenario_text)}
-    return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+    return data_vars, coords, attrs
+
+
+def result_dataset(result: SimulationResult) -> xr.Dataset:
+    """The result as a labelled dataset (module docstring); arrays are not copied."""
+    import xarray as xr
+
+    data_vars, coords, attrs = result_variables(result)
+    return xr.Dataset({name: (dims, value, var_attrs)
+                       for name, dims, value, var_attrs in data_vars},
+                      coords={name: (dims, value, var_attrs)
+                              for name, dims, value, var_attrs in coords},
+                      attrs=attrs)
 
 
 def _labels(ds: xr.Dataset, dim: str) -> tuple[str, ...]:

@@ -46,12 +46,13 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import h5netcdf  # type: ignore[import-untyped]  # (no stubs; pyproject lists h5py, not it)
 import h5py
 import numpy as np
 
 from vbi_exudyn._util.files import atomic_path
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.results.dataset import result_dataset
+from vbi_exudyn.results.dataset import ResultVariable, result_variables
 from vbi_exudyn.results.result import (
     _NOT_TIME_AXIS,
     RAIL_FIELDS,
@@ -75,6 +76,12 @@ HISTORY_FIELDS = tuple(name for name in _ARRAY_FIELDS if name not in _NOT_TIME_A
 #: histories always stored in float64 (the time axis itself)
 _FLOAT64_HISTORIES = ("time",)
 _DTYPES = ("float64", "float32")
+#: HDF5 filters of every data variable with data: gzip (deflate) at level 1 after the
+#: byte shuffle. Time histories of float64 noise hardly compress (the ten-vehicle paper
+#: run: 57.6 MB raw, 43.1 MB at gzip level 4 without shuffle, 41.3 MB like this), so the
+#: fastest deflate level costs nothing in size once the bytes are shuffled; every HDF5
+#: reader (h5py, netCDF-4, MATLAB) has both filters built in.
+_COMPRESSION = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
 
 
 def _ordinal(n: int) -> str:
@@ -162,27 +169,104 @@ def write_result(path: str | Path, result: SimulationResult,
     storage = ResultStorage() if storage is None else storage
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    ds = result_dataset(result)
+    data_vars, coords, attrs = result_variables(result)
     if not storage.is_default:         # the histories as stored (decimated, float32)
-        ds = ds.isel(time=slice(None, None, storage.decimate))
-        if storage.dtype == "float32":
-            for name in HISTORY_FIELDS:
-                if name in ds and name not in _FLOAT64_HISTORIES \
-                        and np.issubdtype(ds[name].dtype, np.floating):
-                    ds[name] = ds[name].astype(np.float32)
+        data_vars, coords = (
+            [_as_stored(variable, storage) for variable in variables]
+            for variables in (data_vars, coords))
     # the root attributes of the first format too: h5py readers find the names there
-    ds.attrs.update({
+    attrs.update({
         "bridge_point_names": json.dumps(list(result.bridge_point_names)),
         "mode_class": json.dumps(list(result.mode_class)),
         "member_force_names": json.dumps(list(result.member_force_names)),
         "member_force_units": json.dumps(list(result.member_force_units)),
         "storage_dtype": storage.dtype, "storage_decimate": storage.decimate,
         "n_steps_computed": int(np.asarray(result.time).shape[0])})
-    encoding = {name: {"compression": "gzip", "compression_opts": 4}
-                for name in ds.data_vars if ds[name].size}
     with atomic_path(path, suffix=".h5") as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf", encoding=encoding, invalid_netcdf=True)
+        _write_netcdf(tmp, data_vars, coords, attrs)
     return path
+
+
+def _as_stored(variable: ResultVariable, storage: ResultStorage) -> ResultVariable:
+    """A variable as ``storage`` keeps it: every ``decimate``-th step along ``time``, the
+    float histories (not ``time``) as float32 if asked."""
+    name, dims, value, attrs = variable
+    if "time" in dims and storage.decimate != 1:
+        steps = [slice(None)] * value.ndim
+        steps[dims.index("time")] = slice(None, None, storage.decimate)
+        value = value[tuple(steps)]
+    if (storage.dtype == "float32" and name in HISTORY_FIELDS
+            and name not in _FLOAT64_HISTORIES and np.issubdtype(value.dtype, np.floating)):
+        value = value.astype(np.float32)
+    return name, dims, value, attrs
+
+
+def _write_netcdf(path: Path, data_vars: list[ResultVariable], coords: list[ResultVariable],
+                  attrs: dict[str, Any]) -> None:
+    """Write the dataset of :func:`~vbi_exudyn.results.dataset.result_variables` as
+    netCDF-4 with h5netcdf, as xarray's ``Dataset.to_netcdf(engine="h5netcdf",
+    invalid_netcdf=True)`` writes it with the encoding :data:`_COMPRESSION` on every data
+    variable with data (the same datasets, dimension scales, attributes and values),
+    without importing xarray (and with it pandas and dask) for a file of plain arrays.
+
+    The CF encoding of that writer, for these variables: float variables get the fill
+    value NaN (and its ``_FillValue`` attribute), integer and label variables none; bool
+    is stored as int8 with the attribute ``dtype = "bool"``; labels (object arrays of
+    str) as variable-length UTF-8 strings, an empty label array as float64; each variable
+    that spans the dimensions of a non-dimension coordinate (``point_dof``, ``mode_class``
+    ...) names them, sorted, in its ``coordinates`` attribute (one not spanned by any
+    variable in the root ``coordinates``); dimensions in the order of first use.
+    """
+    variables = [(*variable, True) for variable in data_vars] + \
+        [(*variable, False) for variable in coords]
+    sizes: dict[str, int] = {}
+    for _, dims, value, _, _ in variables:
+        for dim, size in zip(dims, value.shape):
+            sizes.setdefault(dim, int(size))
+    coordinate_dims = {name: dims for name, dims, _, _ in coords if (name,) != tuple(dims)}
+    unattached = set(coordinate_dims)
+    named: dict[str, list[str]] = {}
+    for name, dims, _, _, _ in variables:
+        if name in coordinate_dims or name in dims:
+            continue
+        spanned = sorted(c for c, c_dims in coordinate_dims.items() if set(c_dims) <= set(dims))
+        if spanned:
+            named[name] = spanned
+            unattached.difference_update(spanned)
+    root = dict(attrs)
+    if unattached:
+        root["coordinates"] = " ".join(sorted(unattached))
+    with h5netcdf.File(path, mode="w", invalid_netcdf=True, decode_vlen_strings=True,
+                       format="NETCDF4") as file:
+        for key, attr in root.items():
+            file.attrs[key] = attr
+        for dim, size in sizes.items():
+            file.dimensions[dim] = size
+        for name, dims, value, var_attrs, is_data in variables:
+            var_attrs = dict(var_attrs)
+            fill = None
+            dtype: Any = value.dtype
+            if value.dtype == object:
+                if value.size == 0:
+                    value = value.astype(np.float64)
+                    dtype = value.dtype
+                else:
+                    value = value.astype(str)
+                    dtype = h5py.string_dtype()
+            elif value.dtype == np.bool_:
+                value = value.astype(np.int8)
+                dtype = value.dtype
+                var_attrs["dtype"] = "bool"
+            elif value.dtype.kind == "f":
+                fill = value.dtype.type(np.nan)
+            if name in named:
+                var_attrs["coordinates"] = " ".join(named[name])
+            filters = _COMPRESSION if is_data and value.size and value.shape else {}
+            variable = file.create_variable(name, dimensions=dims, dtype=dtype,
+                                            fillvalue=fill, **filters)
+            for key, attr in var_attrs.items():
+                variable.attrs[key] = attr
+            variable[...] = value
 
 
 def attr_scalar(value: Any) -> Any:

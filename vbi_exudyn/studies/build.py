@@ -59,6 +59,7 @@ from bridge_fem.modal_import import (
 )
 from bridge_fem.model import FEModel
 from bridge_fem.simple import simply_supported_beam
+from bridge_fem.track import RailLine, rail_lines
 from vbi_exudyn import defaults
 from vbi_exudyn._util.budget import MAX_STEPS, check_budget
 from vbi_exudyn.errors import InputError
@@ -403,6 +404,15 @@ def build_problem(scenario: Scenario) -> VBIProblem:
     located = locate_outputs(scenario.outputs, bridge.model, classes["deck_nodes"],
                              line=scenario.bridge_type != "arch", where=where)
     key = "n_modes" if scenario.n_modes is not None else "modes_cutoff_hz"
+    correction: dict[str, Any] = {}
+    if scenario.static_correction:  # for loads on the rails the problem builders use
+        if scenario.bridge_type == "arch":
+            y_left, y_right = bridge.rail_y[scenario.track]
+            rails = rail_lines(bridge.model, [(y_left, 0.0), (y_right, 0.0)],
+                               nodes=bridge.deck_nodes.ravel(), names=("left", "right"))
+        else:
+            rails = (RailLine.from_nodes(bridge.model, bridge.deck_nodes, name="beam"),)
+        correction = dict(static_correction=scenario.static_correction, rails=rails)
     try:  # the basis first (undamped), then the damping model on it
         modal = cached_modal_analysis(bridge.model, damping=ModalDamping(0.0), **classes,
                                       **selection)
@@ -414,6 +424,12 @@ def build_problem(scenario: Scenario) -> VBIProblem:
         raise InputError(f"{where}: [bridge] modes_cutoff_hz: {scenario.modes_cutoff_hz:g} Hz "
                          f"keeps {modal.n_modes} mode(s) ({modal.truncation.rule}); the "
                          f"Rayleigh anchor damping_modes needs mode {need}: raise it")
+    if correction:  # appended after the modes: the anchor mode numbers are unchanged
+        try:
+            modal = cached_modal_analysis(bridge.model, damping=ModalDamping(0.0),
+                                          **classes, **selection, **correction)
+        except FEModelError as exc:
+            raise InputError(f"{where}: [bridge] static_correction: {exc}") from None
     try:
         modal = modal.with_damping(damping)
     except FEModelError as exc:  # a damping that does not fit the basis

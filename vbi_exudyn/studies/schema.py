@@ -34,6 +34,12 @@ Format (all tables optional unless marked; defaults in brackets)::
                                 #   ten-vehicle peaks are within 1 % of 60 Hz, the deck
                                 #   acceleration within 2.5 %)
     n_modes = 40                # or: keep this many modes (overrides the cutoff if given)
+    static_correction = 0       # static-correction vectors appended to the modes: the
+                                #   residual flexibility of the truncated modes under
+                                #   vertical loads on the loaded track's rails, compressed
+                                #   to this many vectors with pseudo-frequencies, damped
+                                #   by the damping keys (bridge_fem.ritz); 0: off. Not with
+                                #   type = "modal" (needs the FE model)           [0]
     deck_ends = "rail_foundation"  # deck-end model (VBIProblem docstring):
                                 #   "rail_foundation": the rail bends over the joint on its
                                 #   elastic support; "window": C2 window of length
@@ -214,9 +220,9 @@ __all__ = ["Scenario", "WindSettings", "DampingSettings", "parse_damping", "pars
 
 _TABLES = {
     "bridge": ((), ("type", "parameters", "file", "track", "modes_cutoff_hz", "n_modes",
-                    "rail_transition", "deck_ends", "rail_foundation_modulus", "damping",
-                    "damping_modes", "damping_frequencies", "damping_ratio", "material",
-                    "span")),
+                    "static_correction", "rail_transition", "deck_ends",
+                    "rail_foundation_modulus", "damping", "damping_modes",
+                    "damping_frequencies", "damping_ratio", "material", "span")),
     "train": ((), ("kind", "vehicle", "n_vehicles", "hslm", "train")),
     "run": (("speed_kmh",), ("dt", "approach_length", "run_in", "tail", "solver",
                              "spectral_radius")),
@@ -355,6 +361,9 @@ class Scenario:
     bridge_type, bridge_parameters, track, modes_cutoff_hz, n_modes :
         Bridge choice, arch parameter file (Path or None), loaded track index, mode
         selection [Hz] / count.
+    static_correction : int
+        ``[bridge] static_correction``: static-correction vectors appended to the modal
+        basis (:mod:`bridge_fem.ritz`), 0 = none.
     bridge_file : Path or None
         The beam bridge file of ``type = "beam"`` or the modal model file of
         ``type = "modal"`` (absolute), else None.
@@ -432,6 +441,7 @@ class Scenario:
     train: str | None = None
     outputs: OutputSpec = OutputSpec()
     approach_key: str = "approach_length"
+    static_correction: int = 0
 
     @property
     def name(self) -> str:
@@ -601,6 +611,8 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
         modes_cutoff_hz=check_number(b.get("modes_cutoff_hz", defaults.MODES_CUTOFF_HZ),
                                      "positive", at("bridge", "modes_cutoff_hz")),
         n_modes=n_modes,
+        static_correction=check_integer(b.get("static_correction", 0),
+                                        at("bridge", "static_correction"), 0),
         **_deck_ends(b, at),
         train_kind=train_kind, vehicle=vehicle,
         n_vehicles=n_vehicles,
@@ -631,6 +643,10 @@ def parse_scenario(text: str, path: Path | None = None) -> Scenario:
                 raise InputError(f"{where}: [solver.{name}] bridge_model: 'fe' needs the "
                                  "FE model, and an imported modal model (type = 'modal') "
                                  "has none; use 'modal'")
+        if scenario.static_correction:
+            raise InputError(f"{at('bridge', 'static_correction')}: the static correction "
+                             "needs the FE model, and an imported modal model (type = "
+                             "'modal') has none; remove it")
         if "wind" in data:
             raise InputError(f"{where}: [wind]: the wind loads act on the FE deck nodes, "
                              "and an imported modal model (type = 'modal') has none; "

@@ -61,6 +61,8 @@ each column by a C2 cubic spline (scipy ``CubicSpline``, not-a-knot ends).
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -74,6 +76,7 @@ from vbi_exudyn._util.arrays import frozen_array
 from vbi_exudyn._util.checks import check_integer, check_number, check_seed
 from vbi_exudyn._util.text import read_text
 from vbi_exudyn.errors import InputError
+from vbi_exudyn.track import sampling as sampling_module
 from vbi_exudyn.track._tables import _PiecewisePolynomialTable
 from vbi_exudyn.track.sampling import (
     SpectralComponents,
@@ -388,6 +391,41 @@ def _check_order(order: int) -> int:
 
 
 # ------------------------------------------------------------------------ factories
+#: version of the cached grids (part of their key: a new layout misses)
+_GRID_FORMAT = "irregularity grid 1"
+
+
+def _grid_derivatives(components: tuple[SpectralComponents, ...], x_begin_m: float,
+                      spacing_m: float, n_points: int) -> np.ndarray:
+    """r, r', r'' of every component at ``x_begin_m + j spacing_m``, j < ``n_points``
+    (:meth:`SpectralComponents.on_uniform_grid`), shape (3, n_points, n_components),
+    through the on-disk cache (:func:`vbi_exudyn.io.cache.cached_array`: a rerun of the
+    same profile loads the grid). The key is everything the grid depends on: each
+    component's wavenumbers, amplitudes and phases, the grid, the source of
+    :mod:`vbi_exudyn.track.sampling` and the NumPy version."""
+    from vbi_exudyn.io.cache import cached_array  # the cache (bridge_fem) only when used
+
+    key = hashlib.sha256()
+    key.update(_GRID_FORMAT.encode())
+    key.update(Path(sampling_module.__file__).read_bytes())
+    key.update(f"numpy {np.__version__}".encode())
+    key.update(json.dumps([float(x_begin_m).hex(), float(spacing_m).hex(), int(n_points),
+                           len(components)]).encode())
+    for component in components:
+        for array in (component.wavenumbers_rad_per_m, component.amplitudes_m,
+                      component.phases_rad):
+            array = np.ascontiguousarray(array, dtype=np.float64)
+            key.update(repr(array.shape).encode())
+            key.update(array.tobytes())
+
+    def compute() -> np.ndarray:
+        return np.stack([component.on_uniform_grid(x_begin_m, spacing_m, n_points)
+                         for component in components], axis=-1)
+
+    return cached_array("irregularity", key.hexdigest(), compute,
+                        shape=(3, n_points, len(components)))
+
+
 def no_irregularity() -> TrackIrregularity:
     """The perfect track: r_v = r_a = r_c = 0 (and derivatives) for every x."""
     return TrackIrregularity(description="no irregularity", x_range_m=None)
@@ -431,6 +469,9 @@ def generate_irregularity(spectrum: str | TrackSpectrum, *, x_begin_m: float, le
         Spacing of the interpolation table [m], 0 < h ≤ λ_min/4 (default λ_min/10); the
         spacing used is length_m / ceil(length_m / h) ≤ h. The table holds 432 bytes
         per interval (≈ 4.3 MB per km at the default 0.1 m).
+        Its nodal values (r, r', r'' of each direction, 72 bytes per node) are
+        cached on disk with the modal bases (:func:`vbi_exudyn.io.cache.cache_dir`):
+        the same profile generated again loads them (bit-identical).
 
     Returns
     -------
@@ -480,11 +521,7 @@ def generate_irregularity(spectrum: str | TrackSpectrum, *, x_begin_m: float, le
     spacing = length_m / n_intervals
     nodes = x_begin_m + spacing * np.arange(n_intervals + 1)
     nodes[-1] = x_begin_m + length_m
-    node_derivatives = np.stack(
-        [component.on_uniform_grid(x_begin_m, spacing, n_intervals + 1)
-         for component in components],
-        axis=-1,
-    )
+    node_derivatives = _grid_derivatives(components, x_begin_m, spacing, n_intervals + 1)
     table = _PiecewisePolynomialTable.quintic_hermite(nodes, node_derivatives)
     band = f"{min_wavelength_m:g}–{max_wavelength_m:g} m"
     grid = "random" if random_frequencies else "midpoint"
