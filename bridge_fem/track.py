@@ -813,8 +813,8 @@ class ModalRailTable:
     def n_modes(self) -> int:
         return int(self.coefficients.shape[2] // 2)
 
-    def stacked(self, x: ArrayLike, side: str = "right",
-                n_derivatives: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    def stacked(self, x: ArrayLike, side: str = "right", n_derivatives: int = 3,
+                by_derivative: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """The raw array behind :meth:`evaluate` (for solvers that want one buffer).
 
         Parameters
@@ -826,6 +826,9 @@ class ModalRailTable:
         n_derivatives : {1, 2, 3}
             Value only (the per-step update of position-level constraints), value and
             slope, or value, slope and curvature (default).
+        by_derivative : bool
+            Return the rows derivative first, ``(n_derivatives, n_x, 2 n_modes)``
+            (contiguous in that order; for solvers that gather rows per derivative).
 
         Returns
         -------
@@ -851,7 +854,11 @@ class ModalRailTable:
         powers = ((t[:, None, None] ** _POWER_EXPONENTS[:n_derivatives])
                   * _POWER_FACTORS[:n_derivatives])
         # a sum over the four powers per position (einsum: no small matrix product per x)
-        return on, np.einsum("xdk,xkc->xdc", powers, self.coefficients.take(seg, axis=0))
+        coefficients = self.coefficients.take(seg, axis=0)
+        if not by_derivative:
+            return on, np.einsum("xdk,xkc->xdc", powers, coefficients)
+        out = np.empty((n_derivatives, x.size, coefficients.shape[2]))
+        return on, np.einsum("xdk,xkc->dxc", powers, coefficients, out=out)
 
     def evaluate(self, x: ArrayLike, side: str = "right") -> ModalRailRows:
         """Modal rail rows at contact positions, equal to ``rail.rows(x, side) @ phi``.

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import vbi_exudyn as vbi
-from bridge_fem.simple import simply_supported_beam
 from bridge_fem.modal import modal_analysis
+from bridge_fem.simple import simply_supported_beam
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.problem import beam_problem
 from vbi_exudyn.solvers import CondensedOptions, CondensedSolver
@@ -80,3 +80,22 @@ def test_compiled_loop_on_the_main_job():
     _assert_same(vbi.solve(problem, "condensed", options=options),
                  vbi.solve(problem, "condensed",
                            options=dataclasses.replace(options, compiled=False)))
+
+
+def test_compiled_rail_rows_equal_the_layout_rows(problem):
+    """The compiled row evaluator against ContactLayout.rows_on_bridge (the reference),
+    on every (time, row) pair on the bridge of the run."""
+    from vbi_exudyn.solvers.condensed.kernel import rail_rows
+
+    layout = problem.contact_layout()
+    X = layout.positions(problem.times).reshape(problem.times.size, -1)
+    t_idx, r_idx, reference = layout.rows_on_bridge(X)
+    t2, r2, x, comp, w_left, w_right = layout.pairs_on_bridge(X)
+    np.testing.assert_array_equal(t2, t_idx)
+    np.testing.assert_array_equal(r2, r_idx)
+    left, right = layout.left_table, layout.right_table
+    compiled = rail_rows(x, comp, w_left, w_right, left.x, left.coefficients, right.x,
+                         right.coefficients)
+    for d in range(3):
+        np.testing.assert_allclose(compiled[d], reference[d], rtol=0,
+                                   atol=1e-12 * np.abs(reference[d]).max(), err_msg=str(d))

@@ -298,7 +298,15 @@ class ContactLayout:
             Their rows, as :meth:`rail_rows` (:meth:`load_rows`) gives them at one time.
         """
         X = np.asarray(X, dtype=float)
-        n_t, n_x = X.shape
+        t_idx, r_idx, flat, comp, w_left, w_right = self._pairs(X)
+        # the rows of one axle at one time share its position: _rows evaluates it once
+        return t_idx, r_idx, self._rows(X.ravel(), flat, comp, w_left, w_right,
+                                        n_derivatives)
+
+    def _pairs(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(t_idx, row_idx, index of the pair's axle position in X.ravel(), component,
+        w_left, w_right) of the (time, row) pairs on the bridge."""
+        n_x = X.shape[1]
         if self.n_rows == 0:
             axle = np.arange(n_x)
             comp, w_left, w_right = np.full(n_x, VERTICAL), np.ones(n_x), np.zeros(n_x)
@@ -306,9 +314,37 @@ class ContactLayout:
             axle, comp = self.row_axle, self.row_component
             w_left, w_right = self.row_left, self.row_right
         t_idx, r_idx = np.nonzero(self.on_bridge(X)[:, axle])
-        B = self._rows(X.ravel(), t_idx * n_x + axle[r_idx], comp[r_idx], w_left[r_idx],
-                       w_right[r_idx], n_derivatives)
-        return t_idx, r_idx, B
+        return (t_idx, r_idx, t_idx * n_x + axle[r_idx], comp[r_idx], w_left[r_idx],
+                w_right[r_idx])
+
+    def pairs_on_bridge(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The (time, row) pairs on the bridge of a block of times and what their rail rows
+        depend on (:meth:`rows_on_bridge` evaluates them; a compiled evaluator may too).
+
+        Parameters
+        ----------
+        X : (n_t, n_vehicles * n_axles) array
+            Axle positions at each time [m].
+
+        Returns
+        -------
+        t_idx, row_idx : (n_on,) int arrays
+            Time-major, rows ascending within a time (moving axle loads: axles).
+        x : (n_on,) array
+            Position of each pair's axle [m].
+        component : (n_on,) int array
+            :data:`VERTICAL` or :data:`LATERAL`.
+        w_left, w_right : (n_on,) arrays
+            Weights of the left and right rail rows.
+        """
+        X = np.asarray(X, dtype=float)
+        t_idx, r_idx, flat, comp, w_left, w_right = self._pairs(X)
+        return t_idx, r_idx, X.ravel()[flat], comp, w_left, w_right
+
+    @property
+    def has_window(self) -> bool:
+        """The rows carry a rail-transition window (:func:`windowed_rows`)."""
+        return self._window is not None
 
     def _rows(self, x_axles: np.ndarray, axle: np.ndarray, comp: np.ndarray,
               w_left: np.ndarray, w_right: np.ndarray, n_derivatives: int) -> np.ndarray:
@@ -321,10 +357,9 @@ class ContactLayout:
         pick = 2 * pos + comp
 
         def component_rows(table: ModalRailTable) -> np.ndarray:
-            _, stacked = table.stacked(x, n_derivatives=n_derivatives)  # (n_x, d, 2 n_cols)
-            by_derivative = stacked.transpose(1, 0, 2).reshape(n_derivatives, 2 * x.size,
-                                                               n_cols)
-            return by_derivative.take(pick, axis=1)          # (d, n_sel, n_cols)
+            _, stacked = table.stacked(x, n_derivatives=n_derivatives,
+                                       by_derivative=True)   # (d, n_x, 2 n_cols)
+            return stacked.reshape(n_derivatives, 2 * x.size, n_cols).take(pick, axis=1)
 
         left = component_rows(self.left_table)
         if self.same_rails:

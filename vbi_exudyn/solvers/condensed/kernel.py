@@ -31,7 +31,47 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["run_steps"]
+__all__ = ["run_steps", "rail_rows"]
+
+
+@njit(cache=True)
+def rail_rows(x: np.ndarray, component: np.ndarray, w_left: np.ndarray,
+              w_right: np.ndarray, nodes_left: np.ndarray, coefficients_left: np.ndarray,
+              nodes_right: np.ndarray, coefficients_right: np.ndarray) -> np.ndarray:
+    """The rail rows (value, slope, curvature) of contact rows without a transition window.
+
+    The reference is :meth:`ContactLayout.rows_on_bridge
+    <vbi_exudyn.track.layout.ContactLayout.rows_on_bridge>` (its inputs come from
+    :meth:`~vbi_exudyn.track.layout.ContactLayout.pairs_on_bridge`): row r is
+    ``w_left[r] R_L(x_r) + w_right[r] R_R(x_r)`` of its component, R the cubic of the
+    table segment holding x (:class:`bridge_fem.track.ModalRailTable`, Horner's scheme;
+    a position on a segment's end node belongs to the segment to its right, zero off the
+    table).
+
+    Returns
+    -------
+    (3, n_rows, n_cols) array
+    """
+    n_cols = coefficients_left.shape[2] // 2
+    out = np.zeros((3, x.size, n_cols))
+    for r in range(x.size):
+        for side in range(2):
+            w = w_left[r] if side == 0 else w_right[r]
+            nodes = nodes_left if side == 0 else nodes_right
+            C = coefficients_left if side == 0 else coefficients_right
+            xr = x[r]
+            if w == 0.0 or xr < nodes[0] or xr > nodes[-1]:
+                continue
+            seg = np.searchsorted(nodes[1:-1], xr, side="right")
+            t = xr - nodes[seg]
+            first = component[r] * n_cols
+            for j in range(n_cols):
+                a0, a1 = C[seg, 0, first + j], C[seg, 1, first + j]
+                a2, a3 = C[seg, 2, first + j], C[seg, 3, first + j]
+                out[0, r, j] += w * (((a3 * t + a2) * t + a1) * t + a0)
+                out[1, r, j] += w * ((3.0 * a3 * t + 2.0 * a2) * t + a1)
+                out[2, r, j] += w * (6.0 * a3 * t + 2.0 * a2)
+    return out
 
 
 @njit(cache=True)

@@ -349,7 +349,17 @@ class _RowBlocks:
     def _load(self, n: int) -> None:
         sv = self.solver
         self.start, self.stop = n, min(n + self.block, sv.X.shape[0])
-        t_idx, self.r_idx, self.B = sv.layout.rows_on_bridge(sv.X[self.start:self.stop])
+        X = sv.X[self.start:self.stop]
+        layout = sv.layout
+        if sv._kernel_ready and not layout.has_window:      # the compiled evaluator
+            from vbi_exudyn.solvers.condensed.kernel import rail_rows
+
+            t_idx, self.r_idx, x, comp, w_left, w_right = layout.pairs_on_bridge(X)
+            left, right = layout.left_table, layout.right_table
+            self.B = rail_rows(x, comp, w_left, w_right, left.x, left.coefficients,
+                               right.x, right.coefficients)
+        else:
+            t_idx, self.r_idx, self.B = layout.rows_on_bridge(X)
         self.offsets = np.searchsorted(t_idx, np.arange(self.stop - self.start + 1))
         self.Bhat = sv.c0 * self.B[0] + sv.c1 * self.B[1] + sv.c2 * self.B[2]
 
