@@ -25,7 +25,10 @@ from scenario_texts import TWO_VEHICLES_ON_BEAM
 
 from bridge_fem.atomic import TMP_PREFIX
 
+#: runs of a few seconds; the condensed one through its reference step (its compiled loop
+#: finishes this run in a fraction of a second, before the interrupt arrives)
 LONG = {solver: TWO_VEHICLES_ON_BEAM.replace("dt = 0.002", f'dt = 0.0005\nsolver = "{solver}"')
+        + ("\n[solver.condensed]\ncompiled = false\n" if solver == "condensed" else "")
         for solver in ("condensed", "exudyn")}
 
 

@@ -12,10 +12,12 @@ line and exit status 130; a sweep case never records it as a result.
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
+from typing import Any
 
 __all__ = ["handle_interrupts", "interrupted", "is_interrupt", "raise_if_interrupted",
            "ignore_interrupts_when_idle", "case_running"]
@@ -63,12 +65,25 @@ def handle_interrupts() -> Iterator[None]:
         yield
         return
     previous = signal.getsignal(signal.SIGINT)
+    previous_hook = sys.unraisablehook
     _state["seen"], _state["raise"] = False, True
     signal.signal(signal.SIGINT, _handler)
+    sys.unraisablehook = _quiet_interrupts
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+        sys.unraisablehook = previous_hook
+
+
+def _quiet_interrupts(unraisable: Any) -> None:
+    """``sys.unraisablehook`` inside :func:`handle_interrupts`: an interrupt raised where
+    Python cannot propagate it (a weakref or ``__del__`` callback run by the garbage
+    collector) is not printed as a traceback; the flag is set, and the caller checks it
+    (:func:`raise_if_interrupted`). Anything else goes to the default hook."""
+    if isinstance(unraisable.exc_value, KeyboardInterrupt):
+        return
+    sys.__unraisablehook__(unraisable)
 
 
 def ignore_interrupts_when_idle() -> None:

@@ -53,7 +53,7 @@ from collections.abc import Sequence
 from importlib import import_module, metadata
 
 from bridge_fem.errors import FEModelError
-from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt
+from vbi_exudyn._util.interrupts import handle_interrupts, is_interrupt, raise_if_interrupted
 from vbi_exudyn.cli._warnings import deferred_warnings, release_warnings
 from vbi_exudyn.errors import InputError, SolverError
 
@@ -126,6 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     with handle_interrupts(), deferred_warnings(args.command) as held:
         try:
             status = args.func(args)
+            raise_if_interrupted()   # a Ctrl-C that a callback swallowed
         except BaseException as exc:  # noqa: BLE001 - classified below, else re-raised
             status = _failure_status(args.command, exc)
             if status == 2:          # bad input: its one line only

@@ -237,9 +237,22 @@ class FEBridgeOperator:
     """Full FE bridge: sparse M, K on the free DOFs, C = α M + β K, A_B = sparse LU once,
     ``Z = A_B⁻¹ E`` (stored as Zᵀ) and ``H = Eᵀ Z`` on the rail DOFs E. The rail rows
     come from the same :class:`~vbi_exudyn.track.layout.ContactLayout` as the modal
-    bridge's, with rail tables in the basis of the rail DOFs (``E``)."""
+    bridge's, with rail tables in the basis of the rail DOFs (``E``).
+
+    The rail DOFs are numbered along the track (by the x of their node), so that the
+    DOFs the current contacts touch form a narrow range of rows of Zᵀ and H. The
+    products with them (:meth:`inv_rows_t`, :meth:`schur`) never copy rows: ``Z E w`` is
+    a product with that contiguous range of Zᵀ when the range is short, otherwise one
+    LU solve ``A_B⁻¹ (E w)`` (which reads the factors, about ``12 nnz(L + U)`` bytes,
+    instead of ``8 n`` bytes per row of Zᵀ); the rows of the contacts are sparse (a few
+    dozen rail DOFs each), and ``H Bᵀ`` is a sparse-times-dense product.
+    """
 
     name = "condensed-fe"
+    #: A product with ``k`` rows of Zᵀ (8 k n bytes read) is used instead of an LU solve
+    #: while 8 k n <= this factor times the 12 nnz(L + U) bytes of the factors (measured
+    #: break-even on the arch: one LU solve costs a product with about 700 of its 904 rows).
+    SOLVE_COST_FACTOR = 2.5
 
     def __init__(self, problem: VBIProblem, beta: float, gamma: float, h: float) -> None:
         model = problem.fe_model
@@ -275,15 +288,20 @@ class FEBridgeOperator:
             for nodal in rail.nodal_matrices():
                 cols.update(np.unique(nodal.indices).tolist())
         rail_free = self.full_to_free[np.array(sorted(cols), dtype=np.int64)]
-        self.rail_free = np.sort(rail_free[rail_free >= 0])
+        rail_free = rail_free[rail_free >= 0]
+        # along the track: the rail DOFs of the contacts at one time are a narrow range
+        node_x = model.nodes[free[rail_free] // (model.n_dof // model.n_nodes), 0]
+        self.rail_free = rail_free[np.lexsort((rail_free, node_x))]
         self.free_to_rail = np.full(self.n, -1, dtype=np.int64)
         self.free_to_rail[self.rail_free] = np.arange(self.rail_free.size)
         self.ZT = self._rail_solves(self.lu)
         self.H = np.ascontiguousarray(self.ZT[:, self.rail_free])
+        self._max_product_rows = self._product_rows(self.lu)
         self.phi_f = mb.phi[free]
         self.Mphi = self.M @ self.phi_f
         self.phiTM = np.ascontiguousarray(self.Mphi.T)
         self._mass_lu: spla.SuperLU | None = None
+        self._rows_h: tuple[Rows, tuple[int, tuple[int, ...]], np.ndarray] | None = None
         # rail tables over the rail-DOF set: E[full DOF, r] = 1 for the rail's free DOFs
         E = sp.csr_matrix((np.ones(self.rail_free.size), (free[self.rail_free],
                                                           np.arange(self.rail_free.size))),
@@ -303,6 +321,39 @@ class FEBridgeOperator:
             ZT[start:start + sel.size] = lu.solve(E).T
         return ZT
 
+    def _product_rows(self, lu: spla.SuperLU) -> int:
+        """Most rows of Zᵀ for which a product with them is cheaper than an LU solve."""
+        factor_bytes = 12.0 * (lu.L.nnz + lu.U.nnz)
+        return int(self.SOLVE_COST_FACTOR * factor_bytes / (8.0 * max(self.n, 1)))
+
+    def _inv_rail(self, ZT: np.ndarray, lu: spla.SuperLU, max_rows: int, w: np.ndarray,
+                  rail: np.ndarray) -> np.ndarray:
+        """``Z E_rail w`` (``Z = lu⁻¹ E``, ``w`` over the rail DOFs ``rail``, ascending;
+        ``w`` 1-D or one row per vector) without copying rows of Zᵀ."""
+        w = np.asarray(w, dtype=float)
+        if rail.size == 0:
+            return np.zeros(w.shape[:-1] + (self.n,))
+        lo, hi = int(rail[0]), int(rail[-1]) + 1
+        if hi - lo <= max_rows:
+            w_range = np.zeros(w.shape[:-1] + (hi - lo,))
+            w_range[..., rail - lo] = w
+            return w_range @ ZT[lo:hi]
+        r = np.zeros(w.shape[:-1] + (self.n,))
+        r[..., self.rail_free[rail]] = w
+        return np.asarray(lu.solve(r.T).T)
+
+    def _h_rows_t(self, H: np.ndarray, B: np.ndarray, rail: np.ndarray) -> np.ndarray:
+        """``B H[rail][:, rail]`` (= ``(H[rail][:, rail] Bᵀ)ᵀ``, H symmetric) for rows B
+        over the rail DOFs ``rail`` (ascending): B is sparse, the rows of H a contiguous
+        range (no copy)."""
+        if rail.size == 0:
+            return np.zeros((B.shape[0], 0))
+        lo, hi = int(rail[0]), int(rail[-1]) + 1
+        Bs = sp.csr_matrix(B)
+        Bs = sp.csr_matrix((Bs.data, rail[Bs.indices] - lo, Bs.indptr),
+                           shape=(B.shape[0], hi - lo))
+        return np.asarray(Bs @ H[lo:hi])[:, rail]
+
     def restrict(self, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Keep the rail DOFs the rows touch: (B on them, their free-DOF indices, their
         rail-DOF indices)."""
@@ -320,11 +371,21 @@ class FEBridgeOperator:
         return vec[rows.cols]
 
     def schur(self, B_left: np.ndarray, B_right: np.ndarray, rows: Rows) -> np.ndarray:
-        rail = _rail(rows)
-        return B_left @ self.H[np.ix_(rail, rail)] @ B_right.T
+        # the step and its projection multiply by the same rows (``rows.B[0]``): B_right H
+        # is kept for the last Rows when B_right is a view of that Rows' own rows
+        own = B_right.base is rows.B
+        key = (B_right.__array_interface__["data"][0], B_right.shape)
+        cached = self._rows_h
+        if own and cached is not None and cached[0] is rows and cached[1] == key:
+            right_h = cached[2]
+        else:
+            right_h = self._h_rows_t(self.H, B_right, _rail(rows))
+            if own:
+                self._rows_h = (rows, key, right_h)
+        return B_left @ right_h.T
 
     def inv_rows_t(self, w: np.ndarray, rows: Rows) -> np.ndarray:
-        return w @ self.ZT[rows.rail]
+        return self._inv_rail(self.ZT, self.lu, self._max_product_rows, w, _rail(rows))
 
     def scatter(self, w: np.ndarray, rows: Rows) -> np.ndarray:
         out = np.zeros(self.n)
@@ -339,6 +400,7 @@ class FEBridgeOperator:
             self.factorisations += 1
             self.ZMT = self._rail_solves(self._mass_lu)
             self.HM = np.ascontiguousarray(self.ZMT[:, self.rail_free])
+            self._max_mass_product_rows = self._product_rows(self._mass_lu)
         return self._mass_lu
 
     def mass_solve(self, r: np.ndarray) -> np.ndarray:
@@ -346,12 +408,11 @@ class FEBridgeOperator:
 
     def mass_schur(self, B0: np.ndarray, rows: Rows) -> np.ndarray:
         self._mass_factor()
-        rail = _rail(rows)
-        return B0 @ self.HM[np.ix_(rail, rail)] @ B0.T
+        return B0 @ self._h_rows_t(self.HM, B0, _rail(rows)).T
 
     def mass_inv_rows_t(self, w: np.ndarray, rows: Rows) -> np.ndarray:
-        self._mass_factor()
-        return w @ self.ZMT[rows.rail]
+        lu = self._mass_factor()
+        return self._inv_rail(self.ZMT, lu, self._max_mass_product_rows, w, _rail(rows))
 
     def static(self, f: np.ndarray) -> np.ndarray:
         """Static displacement of the free DOFs under the nodal load f: K⁻¹ f."""

@@ -360,6 +360,8 @@ class _RowBlocks:
                                right.x, right.coefficients)
         else:
             t_idx, self.r_idx, self.B = layout.rows_on_bridge(X)
+        # contiguous (np.nonzero's indices are strided views): one type for the kernel
+        self.r_idx = np.ascontiguousarray(self.r_idx)
         self.offsets = np.searchsorted(t_idx, np.arange(self.stop - self.start + 1))
         self.Bhat = sv.c0 * self.B[0] + sv.c1 * self.B[1] + sv.c2 * self.B[2]
 
@@ -494,6 +496,22 @@ class CondensedSolver(Solver):
         self._corrections: list[tuple[int, float, float]] = []
         self._prev_on: np.ndarray | None = None
         self._saddle: np.ndarray | None = None
+        if self._kernel_ready and self.n_steps:
+            self._load_kernel()
+        self._prev_on = None
+
+    def _load_kernel(self) -> None:
+        """Load the compiled loop now (set-up; compiled on the first run after
+        installation, then read from numba's cache): the row block of step 1 and a run of
+        no steps with arrays of the run's types."""
+        nv, nd, m = self.veh.n_vehicles, self.veh.n_dof, self.bridge.n
+        outputs = (np.zeros((1, m)), np.zeros((1, m)), np.zeros((1, m)),
+                   np.zeros((1, self._dense_point_rows.shape[0])),
+                   np.zeros((1, self._dense_point_rows.shape[0])), np.zeros((1, nv, nd)),
+                   np.zeros((1, nv, nd)), np.zeros((1, self.n_c)), np.zeros(1))
+        state = CondensedState(0, np.zeros((nv, nd)), np.zeros((nv, nd)), np.zeros((nv, nd)),
+                               np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(self.n_c))
+        self._compiled_steps(state, 0, 0, outputs, np.zeros((1, 2)), load_only=True)
 
     # ---------------------------------------------------------------- helpers
     def rows(self, n: int) -> Rows:
@@ -810,10 +828,12 @@ class CondensedSolver(Solver):
                 and self.problem.external_loads.bridge_modal_force is None)
 
     def _compiled_steps(self, st: CondensedState, k: int, planned: int,
-                        outputs: tuple[np.ndarray, ...], corrections: np.ndarray) -> int:
+                        outputs: tuple[np.ndarray, ...], corrections: np.ndarray,
+                        load_only: bool = False) -> int:
         """Run the ordinary steps from step k in the compiled loop, up to the next event
         step, the end of the current block of rows or ``planned``; returns the step
-        reached (k: none run, the reference :meth:`step` takes the next one)."""
+        reached (k: none run, the reference :meth:`step` takes the next one).
+        ``load_only``: a run of no steps (:meth:`_load_kernel`)."""
         if not self._kernel_ready:
             return k
         blocks = self._row_blocks
@@ -821,8 +841,8 @@ class CondensedSolver(Solver):
             blocks._load(k + 1)
         nxt = np.searchsorted(self._event_steps, k + 1)
         event = self._event_steps[nxt] if nxt < self._event_steps.size else planned + 1
-        end = min(planned, blocks.stop - 1, event - 1)
-        if end <= k:
+        end = k if load_only else min(planned, blocks.stop - 1, event - 1)
+        if end <= k and not load_only:
             return k
         from vbi_exudyn.solvers.condensed.kernel import run_steps
 
