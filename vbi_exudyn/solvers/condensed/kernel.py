@@ -21,10 +21,12 @@ predictors, the vehicle maps ``G z + G_F F`` and ``H λ``, the constraint row wi
 the contact system on the contiguous range of coupled vehicles (LU, LAPACK through
 ``numpy.linalg.solve``), then the re-seat with the Cholesky factor of ``Wᵀ A⁻¹ W``
 (triangular solves written out). The results agree with the reference step to round-off
-(tests/solvers/test_condensed_kernel.py: 1e-12 of the peaks on the ten-vehicle arch run).
+(tests/solvers/test_condensed_kernel.py: within 1e-11 of each history's peak, on a beam
+and on the ten-vehicle arch).
 
-The function is compiled on first use and cached on disk (numba's ``cache=True``, next
-to this file), so later processes load it in a fraction of a second.
+The functions are compiled on first use and cached on disk (numba's ``cache=True``, next
+to this file, or numba's user-wide cache folder where that is not writable); later
+processes load them in well under a second, during the solver's set-up.
 """
 from __future__ import annotations
 
