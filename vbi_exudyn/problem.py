@@ -110,7 +110,7 @@ __all__ = ["VBIProblem", "BridgeTrack", "BridgePoint", "MemberOutput", "RailSegm
            "SprungMassTrain", "arch_problem", "beam_problem", "modal_file_problem",
            "BRIDGE_DOFS",
            "MAX_SPEED_M_S", "result_bytes", "check_accuracy", "STEPS_PER_PERIOD_REFUSE",
-           "STEPS_PER_PERIOD_WARN"]
+           "STEPS_PER_PERIOD_WARN", "arch_rails", "beam_rail"]
 
 #: Local DOF order of a bridge node (6 per node).
 BRIDGE_DOFS = ("ux", "uy", "uz", "rx", "ry", "rz")
@@ -772,11 +772,7 @@ def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float,
     -------
     VBIProblem
     """
-    if not 0 <= track < len(bridge.rail_y):
-        raise InputError(f"track: must be in 0..{len(bridge.rail_y) - 1}, got {track!r}")
-    y_left, y_right = bridge.rail_y[track]
-    left, right = rail_lines(bridge.model, [(y_left, 0.0), (y_right, 0.0)],
-                             nodes=bridge.deck_nodes.ravel(), names=("left", "right"))
+    left, right = arch_rails(bridge, track)
     mid_left, mid_right = bridge.midspan_rail_nodes(track)
     points = tuple(BridgePoint(f"{where}_{dof}", node, dof)
                    for where, node in (("midspan", bridge.midspan_node),
@@ -787,6 +783,24 @@ def arch_problem(bridge: Any, modal: ModalBridge, train: AnyTrain, speed: float,
     options.setdefault("fe_model", bridge.model)
     return VBIProblem(bridge=modal, track=BridgeTrack.from_rails(left, right, modal),
                       train=train, speed=speed, dt=dt, **options)
+
+
+def arch_rails(bridge: Any, track: int = 0) -> tuple[RailLine, RailLine]:
+    """The left and right rail lines of track ``track`` of an arch
+    (:class:`bridge_fem.arch.ArchBridge`), over its deck nodes (the rails of
+    :func:`arch_problem`)."""
+    if not 0 <= track < len(bridge.rail_y):
+        raise InputError(f"track: must be in 0..{len(bridge.rail_y) - 1}, got {track!r}")
+    y_left, y_right = bridge.rail_y[track]
+    left, right = rail_lines(bridge.model, [(y_left, 0.0), (y_right, 0.0)],
+                             nodes=bridge.deck_nodes.ravel(), names=("left", "right"))
+    return left, right
+
+
+def beam_rail(beam: Any) -> RailLine:
+    """The rail line of a beam bridge (:class:`bridge_fem.simple.BeamBridge`): the beam's
+    deck line, both rails of :func:`beam_problem`."""
+    return RailLine.from_nodes(beam.model, beam.deck_nodes, name="beam")
 
 
 def beam_problem(beam: Any, modal: ModalBridge, train: AnyTrain, speed: float, dt: float,
@@ -818,7 +832,7 @@ def beam_problem(beam: Any, modal: ModalBridge, train: AnyTrain, speed: float, d
     -------
     VBIProblem
     """
-    line = RailLine.from_nodes(beam.model, beam.deck_nodes, name="beam")
+    line = beam_rail(beam)
     x = beam.model.nodes[beam.deck_nodes, 0]
     first_span_mid = 0.5 * (beam.support_x[0] + beam.support_x[1])
     mid = int(beam.deck_nodes[np.argmin(np.abs(x - first_span_mid))])

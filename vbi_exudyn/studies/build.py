@@ -59,7 +59,6 @@ from bridge_fem.modal_import import (
 )
 from bridge_fem.model import FEModel
 from bridge_fem.simple import simply_supported_beam
-from bridge_fem.track import RailLine, rail_lines
 from vbi_exudyn import defaults
 from vbi_exudyn._util.budget import MAX_STEPS, check_budget
 from vbi_exudyn.errors import InputError
@@ -69,7 +68,9 @@ from vbi_exudyn.problem import (
     SprungMassTrain,
     VBIProblem,
     arch_problem,
+    arch_rails,
     beam_problem,
+    beam_rail,
     modal_file_problem,
     result_bytes,
 )
@@ -406,12 +407,8 @@ def build_problem(scenario: Scenario) -> VBIProblem:
     key = "n_modes" if scenario.n_modes is not None else "modes_cutoff_hz"
     correction: dict[str, Any] = {}
     if scenario.static_correction:  # for loads on the rails the problem builders use
-        if scenario.bridge_type == "arch":
-            y_left, y_right = bridge.rail_y[scenario.track]
-            rails = rail_lines(bridge.model, [(y_left, 0.0), (y_right, 0.0)],
-                               nodes=bridge.deck_nodes.ravel(), names=("left", "right"))
-        else:
-            rails = (RailLine.from_nodes(bridge.model, bridge.deck_nodes, name="beam"),)
+        rails = (arch_rails(bridge, scenario.track) if scenario.bridge_type == "arch"
+                 else (beam_rail(bridge),))
         correction = dict(static_correction=scenario.static_correction, rails=rails)
     try:  # the basis first (undamped), then the damping model on it
         modal = cached_modal_analysis(bridge.model, damping=ModalDamping(0.0), **classes,
