@@ -489,7 +489,6 @@ class CondensedSolver(Solver):
         self._event_steps = np.flatnonzero(
             np.any(self.on_axle[1:] != self.on_axle[:-1], axis=1)) + 1
         self._kernel_done = np.zeros(1, dtype=np.int64)
-        self._kernel_state: tuple[np.ndarray, np.ndarray] = (np.zeros((0, 0)), np.zeros(0))
         self._dense_point_rows = (np.ascontiguousarray(self.point_rows, dtype=float)
                                   if self._kernel_ready else np.zeros((0, 0)))
         self.events: list[tuple[int, float, float, float]] = []
@@ -829,13 +828,13 @@ class CondensedSolver(Solver):
 
     def _compiled_steps(self, st: CondensedState, k: int, planned: int,
                         outputs: tuple[np.ndarray, ...], corrections: np.ndarray,
-                        load_only: bool = False) -> int:
+                        load_only: bool = False) -> CondensedState | None:
         """Run the ordinary steps from step k in the compiled loop, up to the next event
-        step, the end of the current block of rows or ``planned``; returns the step
-        reached (k: none run, the reference :meth:`step` takes the next one).
+        step, the end of the current block of rows or ``planned``; returns the state
+        reached (None: no step run, the reference :meth:`step` takes the next one).
         ``load_only``: a run of no steps (:meth:`_load_kernel`)."""
         if not self._kernel_ready:
-            return k
+            return None
         blocks = self._row_blocks
         if not blocks.start <= k + 1 < blocks.stop:
             blocks._load(k + 1)
@@ -843,7 +842,7 @@ class CondensedSolver(Solver):
         event = self._event_steps[nxt] if nxt < self._event_steps.size else planned + 1
         end = k if load_only else min(planned, blocks.stop - 1, event - 1)
         if end <= k and not load_only:
-            return k
+            return None
         from vbi_exudyn.solvers.condensed.kernel import run_steps
 
         bridge = self.bridge
@@ -861,17 +860,10 @@ class CondensedSolver(Solver):
             blocks.Bhat, blocks.offsets, blocks.r_idx, self._dense_point_rows,
             q, qd, qdd, bd, ba, uv, av, lam, drift, corrections, self._kernel_done)
         self._prev_on = self.on_axle[end]
-        self._kernel_state = (zV, zB)
-        return end
-
-    def _state_at(self, n: int, outputs: tuple[np.ndarray, ...]) -> CondensedState:
-        """The state of step n, where the compiled loop stopped."""
-        zV, zB = self._kernel_state
         nd = self.veh.n_dof
-        lam, drift = outputs[7], outputs[8]
-        return CondensedState(n, zV[:, :nd].copy(), zV[:, nd:2 * nd].copy(),
+        return CondensedState(end, zV[:, :nd].copy(), zV[:, nd:2 * nd].copy(),
                               zV[:, 2 * nd:].copy(), zB[0].copy(), zB[1].copy(),
-                              zB[2].copy(), lam[n].copy(), float(drift[n]))
+                              zB[2].copy(), lam[end].copy(), float(drift[end]))
 
     # -------------------------------------------------------------------- run
     def run(self, progress: bool = False, n_steps: int | None = None) -> SimulationResult:
@@ -945,13 +937,13 @@ class CondensedSolver(Solver):
             while k < planned:
                 failure = None
                 try:
-                    reached = self._compiled_steps(st, k, planned, outputs, corrections)
-                    if reached > k:
-                        st = self._state_at(reached, outputs)
-                    else:
+                    compiled = self._compiled_steps(st, k, planned, outputs, corrections)
+                    if compiled is None:
                         st = self.step(st, self.rows(k + 1))
                         record(k + 1, st)
-                        reached = k + 1
+                    else:
+                        st = compiled
+                    reached = st.step
                 except (ValueError, FloatingPointError, np.linalg.LinAlgError,
                         SolverError) as exc:
                     failure = exc
