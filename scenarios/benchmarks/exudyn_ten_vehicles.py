@@ -17,9 +17,25 @@ problem with the other Newton method (``ExudynOptions.jacobian_reuse`` switched)
 time, the speed-up of the scenario's method over it and the largest differences of the
 results.
 
+Two diagnostics of where the floor of this model lies (the same problem and options):
+
+* ``--floor``: the same Exudyn model with every contact held on its rigid-ground object
+  for the whole run (the bridge is built but no wheel touches it): the cost of the
+  rigid-body vehicles, their suspension, travel and contacts alone, without the bridge
+  coupling. Its wall time per simulated second is a lower bound for the main job with
+  this vehicle model.
+* ``--pattern``: over ``--pattern-steps`` steps from step ``--pattern-start``, how often
+  the number of non-zeros of Exudyn's system Jacobian changes from one step to the next
+  (Exudyn's sparse LU then analyses the pattern again instead of reusing it: it compares
+  the counts), and the largest magnitude of an entry that is non-zero in some of these
+  steps and exactly zero in others (round-off of the rigid bodies' numerical Jacobians).
+  It reads the dense Jacobian in every sampled step: slow, not a timing run.
+
     python scenarios/benchmarks/exudyn_ten_vehicles.py [--cutoff 25] [--vehicles 10]
                                                        [--dt 0.001] [--timers]
-                                                       [--no-compare]
+                                                       [--no-compare] [--floor]
+                                                       [--pattern] [--pattern-start K]
+                                                       [--pattern-steps N]
 """
 from __future__ import annotations
 
@@ -29,9 +45,70 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
+
 import vbi_exudyn as vbi
+from vbi_exudyn.solvers.exudyn import build_exudyn_model
+from vbi_exudyn.solvers.exudyn.model import ContactState
 
 SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
+
+
+def _floor(problem, options, simulated: float) -> None:
+    """The model with every contact on its ground object (module docstring)."""
+    sim = build_exudyn_model(problem, options)
+    model = sim.model
+    contact_state = model.contact_state
+
+    def on_ground(t: float) -> ContactState:
+        s = contact_state(t)
+        return ContactState(s.t, s.x, np.zeros_like(s.on_bridge), np.zeros_like(s.rows),
+                            s.rhs)
+
+    model.contact_state = on_ground        # type: ignore[method-assign]
+    t0 = time.perf_counter()
+    result = sim.run()
+    wall = time.perf_counter() - t0
+    integration = result.diagnostics.wall_time["integration"]
+    print(f"--floor: every contact on rigid ground (load average "
+          f"{os.getloadavg()[0]:.2f})")
+    print(f"  wall time, integration        {integration:8.2f} s   "
+          f"({1e3 * integration / problem.n_steps:.3f} ms/step)")
+    print(f"  ratio integration / simulated {integration / simulated:8.2f}")
+    print(f"  wall time, run() in all       {wall:8.2f} s")
+    print(f"  max constraint drift          {result.constraint_drift.max():8.1e} m")
+
+
+def _pattern(problem, options, start: int, n_steps: int) -> None:
+    """Changes of the Jacobian's non-zero count over a window of steps (module
+    docstring)."""
+    sim = build_exudyn_model(problem, options)
+    updater = sim.updater
+    jacobians: dict[int, np.ndarray] = {}
+
+    def pre_step(mbs, t: float) -> bool:
+        k = int(round(t / problem.dt))
+        if start < k <= start + n_steps:
+            solver = mbs.sys.get("dynamicSolver")
+            if solver is not None:       # the Jacobian of step k - 1
+                jacobians[k - 1] = np.asarray(solver.GetSystemJacobian())
+        return updater(mbs, t)
+
+    sim.mbs.SetPreStepUserFunction(pre_step)
+    sim.run()
+    steps = sorted(jacobians)
+    counts = np.array([np.count_nonzero(jacobians[k]) for k in steps])
+    nonzero = np.array([jacobians[k] != 0.0 for k in steps])
+    flipping = nonzero.any(axis=0) & ~nonzero.all(axis=0)
+    largest = max((float(np.abs(jacobians[k][flipping]).max()) for k in steps),
+                  default=0.0)
+    print(f"--pattern: steps {steps[0]}..{steps[-1]}, Jacobian size "
+          f"{jacobians[steps[0]].shape[0]}")
+    print(f"  non-zeros per step            {counts.min()} .. {counts.max()}")
+    print(f"  steps whose count changed     {int(np.count_nonzero(np.diff(counts)))} "
+          f"of {counts.size - 1}")
+    print(f"  entries zero in some steps    {int(flipping.sum())}   "
+          f"(largest magnitude {largest:.1e})")
 
 
 def main() -> None:
@@ -44,6 +121,12 @@ def main() -> None:
     parser.add_argument("--timers", action="store_true", help="Exudyn timers")
     parser.add_argument("--no-compare", action="store_true",
                         help="skip the run with jacobian_reuse switched")
+    parser.add_argument("--floor", action="store_true",
+                        help="also the model with every contact on rigid ground")
+    parser.add_argument("--pattern", action="store_true",
+                        help="count the changes of the Jacobian's non-zero pattern")
+    parser.add_argument("--pattern-start", type=int, default=2500)
+    parser.add_argument("--pattern-steps", type=int, default=50)
     args = parser.parse_args()
 
     scenario = vbi.load_scenario(SCENARIO)
@@ -76,6 +159,9 @@ def main() -> None:
         print(f"wall time, {phase:<21}{seconds:8.2f} s")
     print(f"wall time, solve() in all       {wall:8.2f} s")
     print(f"ratio wall / simulated          {wall / simulated:8.2f}   (target <= 2)")
+    integration = diag.wall_time["integration"]
+    print(f"ratio integration / simulated   {integration / simulated:8.2f}   "
+          f"({1e3 * integration / problem.n_steps:.3f} ms/step)")
     print(f"Newton iterations               {diag.newton_iterations:8d}")
     print(f"factorisations                  {diag.factorisations:8d}")
     for name, value in diag.values.items():
@@ -83,6 +169,10 @@ def main() -> None:
     print(f"max constraint drift            {result.constraint_drift.max():8.1e} m")
     w = result.bridge_point("midspan_uz")[0]
     print(f"peak midspan deflection         {-1e3 * w.min():8.3f} mm")
+    if args.floor:
+        _floor(problem, options, simulated)
+    if args.pattern:
+        _pattern(problem, options, args.pattern_start, args.pattern_steps)
     if args.no_compare:
         return
     other = dataclasses.replace(options, jacobian_reuse=not options.jacobian_reuse)
