@@ -53,6 +53,8 @@ ITEM_NAMES = {
 
 #: Node coordinate of NodeRigidBodyRxyz (x, y, z, rx, ry, rz) for each vehicle DOF name.
 _NODE_COORD = {"y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
+#: Output steps whose contact rows :meth:`ExudynModel._step_rows` evaluates together.
+_ROW_BLOCK = 256
 #: Sign turning an Exudyn Lagrange multiplier of a contact into the force of the rail on
 #: the wheel (solver docstring; checked by the tests against the 71.12 kN load).
 REACTION_SIGN = -1.0
@@ -111,6 +113,8 @@ class ExudynModel:
         The vehicle models' matrices.
     n_dof : int
         Coordinates per vehicle kept in the state arrays (31, 2 or 0).
+    n_steps, dt : int, float
+        The problem's number of steps and time step [s].
     dof_index : (n_vehicles, n_dof) int array
         Global ODE2 index of every vehicle coordinate.
     ae_index, ae_index_bridge : (n_vehicles, n_axles, k) int arrays
@@ -126,6 +130,8 @@ class ExudynModel:
         self.problem = problem
         self.options = options
         self.n_modes = problem.bridge.n_modes
+        # read in every step (VBIProblem.n_steps is computed from the train each time)
+        self.n_steps, self.dt = int(problem.n_steps), float(problem.dt)
         self.layout = problem.contact_layout()
         self.blocks: VehicleBlocks = vehicle_blocks(problem)
         self.k = int(self.layout.axle_rows.shape[1])
@@ -137,6 +143,7 @@ class ExudynModel:
         self.exu, self.ei = exu, ei
         self._contacts: list[_Contact] = []
         self._tables: tuple[np.ndarray, np.ndarray] | None = None
+        self._row_block: tuple[int, np.ndarray] | None = None   # (first step, rows)
         self.constraint_scale = (float(options.constraint_scale) if options.jacobian_reuse
                                  else 1.0)
         #: a contact changed between its ground and bridge object in the last
@@ -543,17 +550,39 @@ class ExudynModel:
             self._tables = (x, rhs)
         return self._tables
 
+    def _step_rows(self, step: int) -> np.ndarray:
+        """Rail rows of every contact at output step ``step``, (n_vehicles, n_axles, k,
+        n_modes) [1/√kg], zero off the bridge: evaluated for blocks of
+        :data:`_ROW_BLOCK` steps in one :meth:`ContactLayout.rows_on_bridge` call (the same
+        rows as :meth:`ContactLayout.rail_rows` per step) and kept until the run
+        leaves the block."""
+        if self._row_block is None or not (
+                0 <= step - self._row_block[0] < self._row_block[1].shape[0]):
+            lay = self.layout
+            x_all, _ = self._step_tables()
+            first = step - step % _ROW_BLOCK
+            X = x_all[first:first + _ROW_BLOCK]
+            nt, nv = X.shape[0], X.shape[1]
+            t_idx, r_idx, B = lay.rows_on_bridge(X.reshape(nt, -1), n_derivatives=1)
+            flat_rows = np.zeros((nt, lay.n_rows, self.n_modes))
+            flat_rows[t_idx, r_idx] = B[0]
+            rows = flat_rows.reshape(nt, nv, lay.rows.n_rows, self.n_modes)
+            self._row_block = (first, np.ascontiguousarray(rows[:, :, lay.axle_rows]))
+        first, rows = self._row_block
+        return rows[step - first]
+
     def _step_of(self, t: float) -> int | None:
         """Output step k with t = k dt (to 1e-9 dt), else None."""
-        dt = self.problem.dt
+        dt = self.dt
         k = int(round(t / dt))
-        if 0 <= k <= self.problem.n_steps and abs(t - k * dt) <= 1e-9 * dt:
+        if 0 <= k <= self.n_steps and abs(t - k * dt) <= 1e-9 * dt:
             return k
         return None
 
     def contact_state(self, t: float) -> ContactState:
         """Rows and offsets of every contact constraint at time t [s] (from the layout;
-        positions and irregularity of the output times from :meth:`_step_tables`)."""
+        positions, irregularity and rows of the output times from :meth:`_step_tables`
+        and :meth:`_step_rows`)."""
         lay = self.layout
         step = self._step_of(t)
         if step is not None:
@@ -561,17 +590,16 @@ class ExudynModel:
             x = x_all[step]
         else:
             x = lay.positions(t)
-        flat = x.reshape(-1)
         on = lay.on_bridge(x)
         nv, na, k, n = x.shape[0], x.shape[1], self.k, self.n_modes
         if k == 0:
             return ContactState(float(t), x, on, np.zeros((nv, na, 0, n)),
                                 np.zeros((nv, na, 0)))
-        nr = lay.rows.n_rows
         if step is not None:
-            rhs = rhs_all[step]
-        else:
-            rhs = lay.irregularity(flat)[:, 0].reshape(nv, nr)[:, lay.axle_rows]
+            return ContactState(float(t), x, on, self._step_rows(step), rhs_all[step])
+        flat = x.reshape(-1)
+        nr = lay.rows.n_rows
+        rhs = lay.irregularity(flat)[:, 0].reshape(nv, nr)[:, lay.axle_rows]
         rows = np.zeros((lay.n_rows, n))
         idx = np.flatnonzero(on.reshape(-1)[lay.row_axle])   # rows are zero off the bridge
         if idx.size:
@@ -618,12 +646,13 @@ class ExudynModel:
         self._last_rhs = rhs
         self.contacts_switched = bool(np.any(on != self._on_bridge))
         # contacts on the bridge, entering or leaving it, or under a new irregularity
-        for i in np.flatnonzero(on | self._on_bridge | changed):
+        now, before = on.tolist(), self._on_bridge.tolist()      # Python bools
+        for i in np.flatnonzero(on | self._on_bridge | changed).tolist():
             c = self._contacts[i]
-            if on[i] != self._on_bridge[i]:
-                set_param(c.ground, "activeConnector", not on[i])
-                set_param(c.bridge, "activeConnector", bool(on[i]))
-            if on[i]:
+            if now[i] != before[i]:
+                set_param(c.ground, "activeConnector", not now[i])
+                set_param(c.bridge, "activeConnector", now[i])
+            if now[i]:
                 set_param(c.bridge, "scalingMarker0", rows[i])
                 set_param(c.bridge, "offset", offsets[i])
             else:

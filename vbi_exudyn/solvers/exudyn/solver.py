@@ -139,10 +139,14 @@ an inactive bridge object are not multiplied; (2) a continuous rail at the bridg
 (:attr:`VBIProblem.rail_foundation` or :attr:`VBIProblem.rail_transition_length`)
 avoids the height and slope jumps that cost extra Newton iterations and ruin the
 multipliers; (3) the analysed sparsity pattern is
-reused by the sparse LU; (4) the pre-step work is vectorised (one rail
-evaluation for the contacts on the bridge, only changed parameters sent; the contact
-positions and irregularity of every output time evaluated once for the run; numpy on
-one BLAS thread during the integration); (5) Newton's absolute tolerance is scaled to
+reused by the sparse LU — but Exudyn re-analyses it whenever the Jacobian's non-zero
+count changes, which it does in almost every step here: round-off entries (~1e-17 to
+1e-13) of the rigid bodies' numerical Jacobians are exactly zero in some steps and not
+in others (``exudyn_ten_vehicles.py --pattern``; not reachable from the model); (4) the
+pre-step work is vectorised (the rail rows of the contacts on the bridge for blocks of
+256 steps in one call, only changed parameters sent; the contact positions and
+irregularity of every output time evaluated once for the run; numpy on one BLAS thread
+during the integration); (5) Newton's absolute tolerance is scaled to
 the wheel loads (:attr:`ExudynOptions.residual_force_scale`); (6) optionally the kept
 Jacobian (``jacobian_reuse``): the factorisation and Jacobian are more than half of a
 step, but with the train on the bridge the kept Jacobian needs 3–5 iterations per step,
@@ -152,7 +156,9 @@ the ten-vehicle job it is about as fast as a new Jacobian every step; it pays wh
 few wheelsets are on the bridge. (A single contact object for all wheelsets with
 Python constraint and Jacobian functions was measured slower than both.)
 ``scenarios/benchmarks/exudyn_ten_vehicles.py`` prints the timings (Exudyn's own
-breakdown with ``display_timers=True``).
+breakdown with ``display_timers=True``); its ``--floor`` runs the same model with every
+contact on rigid ground, the cost of the rigid-body vehicles alone: a lower bound for
+any bridge formulation with this vehicle model.
 """
 from __future__ import annotations
 
@@ -347,14 +353,14 @@ class ContactUpdater:
     def check(self, k: int) -> str | None:
         """Divergence reason of recorded output step k, or None."""
         rec = self.recorder
-        return divergence(k, k * self.model.problem.dt, rec.lam[k], rec.u[k],
+        return divergence(k, k * self.model.dt, rec.lam[k], rec.u[k],
                           self.point_rows @ rec.q[k], rec.q[k])
 
     def __call__(self, mbs: object, t: float) -> bool:
         model, rec = self.model, self.recorder
         try:
-            k = int(round(t / model.problem.dt))   # Exudyn passes the END time of the step
-            if k > model.problem.n_steps:
+            k = int(round(t / model.dt))   # Exudyn passes the END time of the step
+            if k > model.n_steps:
                 self.invalid.append(f"stopped: Exudyn asked for t = {t:.6g} s, after the "
                                     f"problem's last step")
                 return False
