@@ -70,6 +70,8 @@ SCENARIO_ROWS: list[tuple[str, dict[str, Any], int, tuple[str, ...]]] = [
      ("[train] n_vehicles", "bound 100")),
     ("n_modes_1e6", {"bridge.n_modes": 1000000}, 2, ("[bridge] n_modes", "bound 2000")),
     ("n_modes_beyond_dofs", {"bridge.n_modes": 500}, 2, ("[bridge] n_modes", "free DOFs")),
+    ("static_correction_1e9", {"bridge.static_correction": 10**9}, 2,
+     ("[bridge] static_correction", "1000000000 vectors", "time histories", "GiB")),
     ("modes_cutoff_1e6", {"bridge.n_modes": DROP, "bridge.modes_cutoff_hz": 1e6}, 2,
      ("[bridge] modes_cutoff_hz", "Nyquist")),
     # class 4: accuracy
@@ -229,3 +231,19 @@ def test_coarse_highest_mode_warns_with_the_numbers(tmp_path: Path) -> None:
     with pytest.warns(UserWarning, match=r"dt: 0.01 s gives 5.23 steps per period of the "
                                          r"highest mode .*19.11 Hz"):
         build_problem(scenario)
+
+
+def test_static_correction_beyond_the_rank_warns_with_the_count(tmp_path: Path) -> None:
+    """More static-correction vectors than the rail loads' residual flexibility has
+    (bridge_fem.ritz keeps the rank) warns with the number actually added."""
+    from vbi_exudyn.studies.build import build_problem
+    from vbi_exudyn.studies.schema import parse_scenario
+
+    scenario = parse_scenario(_scenario({"bridge.static_correction": 100000}),
+                              tmp_path / "s.toml")
+    with pytest.warns(UserWarning, match=r"\[bridge\] static_correction: 100000 vectors "
+                                         r"asked, .* rank (\d+): \1 added") as caught:
+        problem = build_problem(scenario)
+    added = problem.bridge.truncation.static_correction
+    assert 0 < added < 100000
+    assert str(added) in str([w.message for w in caught])

@@ -41,6 +41,7 @@ the run long), the irregularity table (``[irregularity] min_wavelength``), the m
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from typing import Any
 
@@ -60,7 +61,7 @@ from bridge_fem.modal_import import (
 from bridge_fem.model import FEModel
 from bridge_fem.simple import simply_supported_beam
 from vbi_exudyn import defaults
-from vbi_exudyn._util.budget import MAX_STEPS, check_budget
+from vbi_exudyn._util.budget import MAX_STEPS, check_budget, memory_limit_bytes
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.io.cache import cached_modal_analysis, mode_class_options
 from vbi_exudyn.problem import (
@@ -211,13 +212,18 @@ def _check_size(scenario: Scenario, train: AnyTrain, approach: float, bridge_len
     offsets = np.atleast_2d(np.asarray(train.axle_offsets, dtype=float))
     n_vehicles, n_axles = offsets.shape
     n_modes = scenario.n_modes or 0
-    size = result_bytes(n_steps, n_modes, 6, n_vehicles, 31, n_axles)
+    n_added = scenario.static_correction           # more bridge coordinates
+    size = result_bytes(n_steps, n_modes + n_added, 6, n_vehicles, 31, n_axles)
     limit_steps = n_steps > MAX_STEPS
     try:
         check_budget(f"the time histories ({n_steps:.4g} steps)", size, "")
         memory = ""
     except InputError as exc:
         memory = str(exc).lstrip(": ")
+    if (memory and not limit_steps and n_added
+            and result_bytes(n_steps, n_modes, 6, n_vehicles, 31, n_axles)
+            <= memory_limit_bytes()):
+        raise InputError(f"{where}: [bridge] static_correction: {n_added} vectors: {memory}")
     if limit_steps or memory:
         if scenario.tail > 0.5 * duration:
             key = "tail"
@@ -245,6 +251,11 @@ def _check_size(scenario: Scenario, train: AnyTrain, approach: float, bridge_len
         check_budget(f"the mode shapes ({scenario.n_modes} modes x {n_dof} DOFs)",
                      _MODE_SHAPE_COPIES * 8.0 * scenario.n_modes * n_dof,
                      f"{where}: [bridge] n_modes: {scenario.n_modes}")
+    if scenario.static_correction:
+        check_budget(f"the static-correction vectors ({scenario.static_correction} x "
+                     f"{n_dof} DOFs)",
+                     _MODE_SHAPE_COPIES * 8.0 * scenario.static_correction * n_dof,
+                     f"{where}: [bridge] static_correction: {scenario.static_correction}")
 
 
 def _anchor_modes(damping: BridgeDamping) -> int:
@@ -427,6 +438,12 @@ def build_problem(scenario: Scenario) -> VBIProblem:
                                           **classes, **selection, **correction)
         except FEModelError as exc:
             raise InputError(f"{where}: [bridge] static_correction: {exc}") from None
+        added = modal.truncation.static_correction
+        if added < scenario.static_correction:
+            # bridge_fem.ritz keeps at most the rank of the rail loads' residual flexibility
+            warnings.warn(f"{where}: [bridge] static_correction: {scenario.static_correction} "
+                          f"vectors asked, but the residual flexibility of the rail loads "
+                          f"has rank {added}: {added} added", stacklevel=3)
     try:
         modal = modal.with_damping(damping)
     except FEModelError as exc:  # a damping that does not fit the basis
