@@ -7,46 +7,23 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from condensed_reference import assert_same_results, two_vehicles_on_beam
 
 import vbi_exudyn as vbi
-from bridge_fem.modal import modal_analysis
-from bridge_fem.simple import simply_supported_beam
 from vbi_exudyn.errors import InputError
-from vbi_exudyn.problem import beam_problem
 from vbi_exudyn.solvers import CondensedOptions, CondensedSolver
-from vbi_exudyn.track.irregularity import generate_irregularity
-from vbi_exudyn.vehicles.trains import paper_train
 
-FIELDS = ("modal_displacement", "modal_velocity", "modal_acceleration",
-          "bridge_displacement", "bridge_acceleration", "vehicle_displacement",
-          "vehicle_acceleration", "wheel_normal_force", "wheelset_lateral_force",
-          "carbody_acceleration")
 #: round-off of the regrouped arithmetic, relative to each history's peak
 RTOL = 1e-11
 
 
 @pytest.fixture(scope="module")
 def problem():
-    """Two 31-DOF vehicles over a 30 m beam on an irregular track: contacts enter and
-    leave the bridge (events), up to 24 rows on it."""
-    beam = simply_supported_beam(30.0, 20)
-    modes = modal_analysis(beam.model, n_modes=8, deck_nodes=beam.deck_nodes)
-    irregularity = generate_irregularity("german_low", x_begin_m=-120.0, length_m=220.0,
-                                         seed=5).with_run_in_ramp(-110.0, 30.0)
-    return beam_problem(beam, modes, paper_train(2), speed=60.0, dt=1e-3, run_in=60.0,
-                        irregularity=irregularity)
+    return two_vehicles_on_beam()
 
 
 def _assert_same(a, b):
-    for name in FIELDS:
-        x, y = getattr(a, name), getattr(b, name)
-        scale = max(float(np.abs(y).max()), 1e-300)
-        np.testing.assert_allclose(x, y, rtol=0, atol=RTOL * scale, err_msg=name)
-    np.testing.assert_allclose(a.constraint_drift, b.constraint_drift, rtol=0, atol=1e-12)
-    assert a.diagnostics.events == b.diagnostics.events
-    assert a.diagnostics.factorisations == b.diagnostics.factorisations
-    for key, value in b.diagnostics.values.items():
-        assert a.diagnostics.values[key] == pytest.approx(value, rel=1e-9, abs=1e-15), key
+    assert_same_results(a, b, rtol=RTOL, values_rtol=1e-9)
 
 
 @pytest.mark.parametrize("projection", ["every_step", "events", "none"])

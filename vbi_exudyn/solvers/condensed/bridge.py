@@ -245,7 +245,9 @@ class FEBridgeOperator:
     a product with that contiguous range of Zᵀ when the range is short, otherwise one
     LU solve ``A_B⁻¹ (E w)`` (which reads the factors, about ``12 nnz(L + U)`` bytes,
     instead of ``8 n`` bytes per row of Zᵀ); the rows of the contacts are sparse (a few
-    dozen rail DOFs each), and ``H Bᵀ`` is a sparse-times-dense product.
+    dozen rail DOFs each), and ``H Bᵀ`` is a sparse-times-dense product. The solver's
+    ordinary steps use the compiled products (:meth:`rows_h`) and deferred corrections
+    (:meth:`rail_solve`, :meth:`pending_outputs`).
     """
 
     name = "condensed-fe"
@@ -274,8 +276,9 @@ class FEBridgeOperator:
         self.K = K.tocsr()[free][:, free].tocsr()
         self.M = M.tocsr()[free][:, free].tocsr()
         self.alpha, self.beta_r = mb.rayleigh_alpha, mb.rayleigh_beta
-        A = (self.M * (1.0 + gamma * h * self.alpha)
-             + self.K * (gamma * h * self.beta_r + beta * h * h)).tocsc()
+        self._m_coefficient = 1.0 + gamma * h * self.alpha
+        self._k_coefficient = gamma * h * self.beta_r + beta * h * h
+        A = (self.M * self._m_coefficient + self.K * self._k_coefficient).tocsc()
         self.lu = _spd_lu(A)
         self.factorisations = 1
         self.full_to_free = np.full(model.n_dof, -1, dtype=np.int64)
@@ -302,6 +305,7 @@ class FEBridgeOperator:
         self.phiTM = np.ascontiguousarray(self.Mphi.T)
         self._mass_lu: spla.SuperLU | None = None
         self._rows_h: tuple[Rows, tuple[int, tuple[int, ...]], np.ndarray] | None = None
+        self._pending_rows: tuple[np.ndarray, np.ndarray] | None = None
         # rail tables over the rail-DOF set: E[full DOF, r] = 1 for the rail's free DOFs
         E = sp.csr_matrix((np.ones(self.rail_free.size), (free[self.rail_free],
                                                           np.arange(self.rail_free.size))),
@@ -357,8 +361,12 @@ class FEBridgeOperator:
     def restrict(self, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Keep the rail DOFs the rows touch: (B on them, their free-DOF indices, their
         rail-DOF indices)."""
-        used = np.flatnonzero(np.any(B != 0.0, axis=(0, 1)))
-        return np.ascontiguousarray(B[:, :, used]), self.rail_free[used], used
+        used = np.flatnonzero((B != 0.0).reshape(-1, B.shape[2]).any(axis=0))
+        if used.size and used[-1] - used[0] + 1 == used.size:     # one range: a slice
+            B_used = np.ascontiguousarray(B[:, :, used[0]:used[-1] + 1])
+        else:
+            B_used = np.ascontiguousarray(B[:, :, used])
+        return B_used, self.rail_free[used], used
 
     def residual(self, f: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
         return f - self.alpha * (self.M @ v) - self.K @ (u + self.beta_r * v)
@@ -384,6 +392,31 @@ class FEBridgeOperator:
                 self._rows_h = (rows, key, right_h)
         return B_left @ right_h.T
 
+    def rows_h(self, B: np.ndarray, rows: Rows) -> tuple[np.ndarray, np.ndarray]:
+        """``B H[rail, :]`` and ``B H_r`` for the rows' rail DOFs (``H_r`` the block of
+        ``H = Eᵀ A_B⁻¹ E`` on them; compiled product): ``B H_r Cᵀ`` is :meth:`schur`
+        ``(C, B)``, ``(B H[rail, :])ᵀ λ`` the values of :meth:`inv_rows_t` ``(Bᵀ λ)`` on
+        every rail DOF.
+
+        Parameters
+        ----------
+        B : (n_rows, n_used) array
+            Rows on the rows' rail DOFs (e.g. ``rows.B[0]``).
+        rows : Rows
+            The current rows (their rail-DOF indices).
+
+        Returns
+        -------
+        (n_rows, n_rail) array, (n_rows, n_used) array
+        """
+        from vbi_exudyn.solvers.condensed.kernel import rail_block_product
+
+        rail = _rail(rows)
+        full = rail_block_product(np.ascontiguousarray(B, dtype=float), rail, self.H)
+        if rail.size and rail[-1] - rail[0] + 1 == rail.size:
+            return full, np.ascontiguousarray(full[:, rail[0]:rail[-1] + 1])
+        return full, np.ascontiguousarray(full[:, rail])
+
     def inv_rows_t(self, w: np.ndarray, rows: Rows) -> np.ndarray:
         return self._inv_rail(self.ZT, self.lu, self._max_product_rows, w, _rail(rows))
 
@@ -391,6 +424,42 @@ class FEBridgeOperator:
         out = np.zeros(self.n)
         out[rows.cols] = w
         return out
+
+    # deferred corrections: bridge vectors ``x − Z p`` kept as x and p (p over every
+    # rail DOF; :meth:`CondensedSolver._fe_free_acceleration`)
+    @property
+    def newmark_coefficients(self) -> tuple[float, float]:
+        """(m, k) of ``A_B = m M_B + k K_B`` (Rayleigh damping: ``m = 1 + γhα``,
+        ``k = γhβ_R + βh²``)."""
+        return self._m_coefficient, self._k_coefficient
+
+    def rail_solve(self, w: np.ndarray) -> np.ndarray:
+        """``Z w = A_B⁻¹ E w`` for ``w`` over every rail DOF, (n_rail,) or one row per
+        vector (one LU solve, a column per vector)."""
+        w = np.asarray(w, dtype=float)
+        r = np.zeros(w.shape[:-1] + (self.n,))
+        r[..., self.rail_free] = w
+        return np.asarray(self.lu.solve(r.T).T)
+
+    def _pending_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """``Zᵀ M Φ`` (n_rail, n_modes) and ``(P Z)ᵀ`` (n_rail, n_outputs) for the point
+        rows P (first use only)."""
+        if self._pending_rows is None:
+            point_rows = self.point_rows()
+            self._pending_rows = (self.ZT @ self.Mphi,
+                                  np.asarray((point_rows @ self.ZT.T).T))
+        return self._pending_rows
+
+    def pending_outputs(self, u: np.ndarray, v: np.ndarray, a: np.ndarray,
+                        pending: np.ndarray, point_rows: sp.csr_matrix
+                        ) -> tuple[np.ndarray, ...]:
+        """:meth:`outputs` of the bridge vectors ``(u, v, a) − Z pending[:3]`` (pending:
+        (≥ 3, n_rail), :attr:`CondensedState.bridge_pending`) without forming them."""
+        q_z, p_z = self._pending_maps()
+        pending = pending[:3]
+        q = self.phiTM @ np.column_stack([u, v, a]) - (pending @ q_z).T
+        pz_u, pz_a = pending[0] @ p_z, pending[2] @ p_z
+        return q[:, 0], q[:, 1], q[:, 2], point_rows @ u - pz_u, point_rows @ a - pz_a
 
     def _mass_factor(self) -> spla.SuperLU:
         """Sparse LU of M_B and ``Z_M = M_B⁻¹ E`` (first use only: the initial state and
@@ -436,5 +505,8 @@ class FEBridgeOperator:
 
     def outputs(self, u: np.ndarray, v: np.ndarray, a: np.ndarray,
                 point_rows: sp.csr_matrix) -> tuple[np.ndarray, ...]:
+        if not (u.any() or v.any() or a.any()):     # at rest (before the train)
+            zero_q, zero_points = np.zeros(self.phiTM.shape[0]), np.zeros(point_rows.shape[0])
+            return zero_q, zero_q, zero_q, zero_points, zero_points
         q = self.phiTM @ np.column_stack([u, v, a])
         return q[:, 0], q[:, 1], q[:, 2], point_rows @ u, point_rows @ a

@@ -24,6 +24,10 @@ the contact system on the contiguous range of coupled vehicles (LU, LAPACK throu
 (tests/solvers/test_condensed_kernel.py: within 1e-11 of each history's peak, on a beam
 and on the ten-vehicle arch).
 
+:func:`rail_block_product` and :func:`sparse_rows_product` are the products of the
+full-FE bridge's ordinary steps with the sparse contact rows (``B H`` on the rail DOFs,
+``B Tᵀ``), the sparse products of ``FEBridgeOperator.schur`` written out.
+
 The functions are compiled on first use and cached on disk (numba's ``cache=True``, next
 to this file, or numba's user-wide cache folder where that is not writable); later
 processes load them in well under a second, during the solver's set-up.
@@ -33,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["run_steps", "rail_rows"]
+__all__ = ["run_steps", "rail_rows", "rail_block_product", "sparse_rows_product"]
 
 
 @njit(cache=True)
@@ -74,6 +78,64 @@ def rail_rows(x: np.ndarray, component: np.ndarray, w_left: np.ndarray,
                 out[1, r, j] += w * ((3.0 * a3 * t + 2.0 * a2) * t + a1)
                 out[2, r, j] += w * (6.0 * a3 * t + 2.0 * a2)
     return out
+
+
+@njit(cache=True)
+def rail_block_product(B: np.ndarray, rail: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """``B H[rail, :]`` for rows B over the rail DOFs ``rail``, without copying H.
+
+    The full-FE bridge's block ``H = Eᵀ A_B⁻¹ E`` on the rail DOFs
+    (:class:`~vbi_exudyn.solvers.condensed.bridge.FEBridgeOperator`) times the current
+    contact rows, which are sparse (a few dozen rail DOFs each): only the nonzero
+    entries of B are multiplied, in the order of the DOFs (as the sparse product of the
+    reference ``FEBridgeOperator._h_rows_t``); each row of H is read once.
+
+    Parameters
+    ----------
+    B : (n_rows, n_used) array
+        Rows over the DOFs ``rail`` (restricted rail rows, any unit).
+    rail : (n_used,) int array
+        Indices into the rail-DOF set.
+    H : (n_rail, n_rail) array
+        The block of ``A_B⁻¹`` on the rail DOFs.
+
+    Returns
+    -------
+    (n_rows, n_rail) array
+        ``B H[rail, :]`` (units of B times those of H).
+    """
+    n_rows, n_used = B.shape
+    n_rail = H.shape[1]
+    out = np.zeros((n_rows, n_rail))
+    for k in range(n_used):
+        r = rail[k]
+        for i in range(n_rows):
+            b = B[i, k]
+            if b != 0.0:
+                for j in range(n_rail):
+                    out[i, j] += b * H[r, j]
+    return out
+
+
+def sparse_rows_product(B: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """``B Tᵀ`` for rows B with few nonzeros (the contact rows on the rail DOFs): only
+    the nonzero entries of each row of B are multiplied (:func:`rail_block_product` with
+    every column of B and ``H = Tᵀ``).
+
+    Parameters
+    ----------
+    B : (n_rows, n_used) array
+        Sparse rows (stored dense).
+    T : (m, n_used) array
+        Dense rows.
+
+    Returns
+    -------
+    (n_rows, m) array
+    """
+    return rail_block_product(np.ascontiguousarray(B, dtype=float),
+                              np.arange(B.shape[1], dtype=np.int64),
+                              np.ascontiguousarray(T.T, dtype=float))
 
 
 @njit(cache=True)

@@ -137,6 +137,16 @@ with ``Z = A_B⁻¹ E`` — restricted to the few DOFs the current rows touch), 
 of S restricted to the vehicles that touch the bridge (a contiguous range; the others
 keep their constant ``S_V`` block, inverted once), and the updates
 ``a_V = A_V⁻¹(R_V + W_V λ)``, ``a_B = A_B⁻¹R_B − A_B⁻¹ B_0ᵀ λ`` (``Z`` rows for FE).
+On the full FE bridge the ordinary steps (no event; ``CondensedOptions.compiled``)
+never form ``Z B_0ᵀ λ`` or the re-seat's corrections: what the contact system and the
+re-seat need of the bridge is its state on the rail DOFs of the rows, obtained through
+``H``, and the new state is kept as ``x − Z p`` (``p`` over the rail DOFs,
+:attr:`CondensedState.bridge_pending`). The next step's ``R_B`` then gains
+``α M Z c_v + K Z (c_u + β_R c_v) = E e + M Z d`` (``A_B Z = E``; ``c_u``, ``c_v`` the
+predictors' corrections), one LU solve for ``Z d``; the corrections are applied (one
+solve with three columns) every :attr:`CondensedSolver.PENDING_STEPS` steps, at the
+events and whenever a step is taken outside :meth:`CondensedSolver.run`
+(:meth:`CondensedSolver._fe_free_acceleration`, :meth:`CondensedSolver._finish_fe_step`).
 No factorisation of the whole system happens in the time loop. The equivalence with
 the dense Eq. (6) is checked in the tests (:meth:`CondensedSolver.dense_condensed_system`).
 The small dense algebra runs with single-threaded BLAS (thread start-up costs more than
@@ -241,7 +251,9 @@ default of :func:`bridge_fem.modal.modal_analysis`).
 """
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+import dataclasses
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -305,6 +317,13 @@ class CondensedState:
         forces.
     drift : float
         max |position-level residual| over the contacts [m].
+    bridge_pending : (6, n_rail) array or None
+        Full FE bridge inside :meth:`CondensedSolver.run` only: corrections not yet
+        applied, ``p = bridge_pending[:3]`` over every rail DOF and ``H p`` (rows 3–5);
+        the bridge displacements, velocities and accelerations are ``(u_bridge,
+        v_bridge, a_bridge) − Z p`` (``Z = A_B⁻¹ E``, E the rail DOFs, ``H = Eᵀ Z``;
+        :meth:`CondensedSolver._fe_free_acceleration`). None: the fields are the bridge
+        state.
     """
 
     step: int
@@ -316,13 +335,15 @@ class CondensedState:
     a_bridge: np.ndarray
     forces: np.ndarray
     drift: float = 0.0
+    bridge_pending: np.ndarray | None = None
 
     def copy(self) -> CondensedState:
         """Deep copy."""
         return CondensedState(self.step, self.u_vehicle.copy(), self.v_vehicle.copy(),
                               self.a_vehicle.copy(), self.u_bridge.copy(),
                               self.v_bridge.copy(), self.a_bridge.copy(), self.forces.copy(),
-                              self.drift)
+                              self.drift, None if self.bridge_pending is None
+                              else self.bridge_pending.copy())
 
 class _RowBlocks:
     """The bridge rows of every step, evaluated for blocks of steps in one call each.
@@ -351,7 +372,7 @@ class _RowBlocks:
         self.start, self.stop = n, min(n + self.block, sv.X.shape[0])
         X = sv.X[self.start:self.stop]
         layout = sv.layout
-        if sv._kernel_ready and not layout.has_window:      # the compiled evaluator
+        if (sv._kernel_ready or sv._fe_fast) and not layout.has_window:  # compiled
             from vbi_exudyn.solvers.condensed.kernel import rail_rows
 
             t_idx, self.r_idx, x, comp, w_left, w_right = layout.pairs_on_bridge(X)
@@ -373,7 +394,8 @@ class _RowBlocks:
         lo, hi = self.offsets[k], self.offsets[k + 1]
         idx = self.r_idx[lo:hi]         # layout rows (moving axle loads: axles)
         B, cols, rail = sv.bridge.restrict(self.B[:, lo:hi])
-        Bhat = (self.Bhat[lo:hi] if cols is None
+        # the block's B̂ where the rows keep every column (the same sums)
+        Bhat = (self.Bhat[lo:hi] if cols is None or B.shape[2] == self.B.shape[2]
                 else sv.c0 * B[0] + sv.c1 * B[1] + sv.c2 * B[2])
         return Rows(idx, B, cols, rail, sv.on_axle[n], Bhat)
 
@@ -392,6 +414,11 @@ class _PerVehicle:
         if self._AT is not None:
             return x @ self._AT
         return _matvec(self.A, x)
+
+
+def _rail_of(rows: Rows) -> np.ndarray:
+    """The rail-DOF indices of full-FE rows (empty without rows on the bridge)."""
+    return np.zeros(0, dtype=np.int64) if rows.rail is None else rows.rail
 
 
 def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -479,6 +506,7 @@ class CondensedSolver(Solver):
         self._constant_vehicle_force = (
             vehicle_external_force(problem, veh, 0.0)
             if problem.external_loads.vehicle_force is None else None)
+        self._fe_fast = False
         self._row_blocks = _RowBlocks(self)
         self.point_rows = self.bridge.point_rows()
         if nd and not self.is_force:
@@ -486,6 +514,13 @@ class CondensedSolver(Solver):
         # the compiled loop (kernel.py) for the ordinary steps, where it applies; steps
         # where a contact enters or leaves the bridge are the reference step's (events)
         self._kernel_ready = bool(nd) and not self.is_force and self._uses_kernel()
+        # full FE bridge: the ordinary steps update the bridge vectors once, at their end
+        # (:meth:`_finish_fe_step`); ``compiled = false`` keeps the reference step
+        self._fe_fast = (opt.compiled and isinstance(self.bridge, FEBridgeOperator)
+                         and bool(nd) and not self.is_force)
+        # corrections kept deferred between steps only inside run(), which reads them
+        self._keep_pending = False
+        self._pending_steps = 0
         self._event_steps = np.flatnonzero(
             np.any(self.on_axle[1:] != self.on_axle[:-1], axis=1)) + 1
         self._kernel_done = np.zeros(1, dtype=np.int64)
@@ -526,14 +561,25 @@ class CondensedSolver(Solver):
                   n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Position and velocity residuals g [m], ġ [m/s] of every contact row."""
         n = st.step if n is None else n
+        ub = vb = None
+        if rows.idx.size:
+            ub = self.bridge.gather(st.u_bridge, rows)
+            vb = self.bridge.gather(st.v_bridge, rows)
+        return self._rail_residuals(st.u_vehicle, st.v_vehicle, ub, vb, rows, n)
+
+    def _rail_residuals(self, u_vehicle: np.ndarray, v_vehicle: np.ndarray,
+                        ub: np.ndarray | None, vb: np.ndarray | None, rows: Rows,
+                        n: int) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`residuals` from the bridge displacements and velocities on the rows'
+        columns (``ub``, ``vb``: :meth:`BridgeOperator.gather`; None without rows)."""
         nv = self.veh.n_vehicles
         # W_Vᵀ u and W_Vᵀ u̇ in one product; the irregularity parts r and v r' of step n
-        wu = self.apply_Wt(np.concatenate((st.u_vehicle, st.v_vehicle)))
+        wu = self.apply_Wt(np.concatenate((u_vehicle, v_vehicle)))
         g, gd = wu[:nv].ravel() - self.irr_rate[n, 0], wu[nv:].ravel() - self.irr_rate[n, 1]
         if rows.idx.size:
+            assert ub is not None and vb is not None
             B0, B1 = rows.B[0], rows.B[1]
-            ub = self.bridge.gather(st.u_bridge, rows)
-            both = B0 @ np.column_stack((ub, self.bridge.gather(st.v_bridge, rows)))
+            both = B0 @ np.column_stack((ub, vb))
             g[rows.idx] -= both[:, 0]
             gd[rows.idx] -= both[:, 1] + self.v * (B1 @ ub)
         return g, gd
@@ -727,12 +773,20 @@ class CondensedSolver(Solver):
         veh, br = self.veh, self.bridge
         t = self.times[n + 1]
         hh = h * h
+        rows = self.rows(n + 1) if rows is None else rows
+        event = self._prev_on is not None and bool(np.any(rows.on != self._prev_on))
+        deferred = self._fe_fast and not event
+        if st.bridge_pending is not None and not deferred:
+            st = self._fe_resolved(st)
         uBp = st.u_bridge + h * st.v_bridge + (0.5 - beta) * hh * st.a_bridge
         vBp = st.v_bridge + (1.0 - gamma) * h * st.a_bridge
-        rows = self.rows(n + 1) if rows is None else rows
         idx = rows.idx
         B0, B1, B2 = rows.B
-        y = br.solve(br.residual(br.external(t), uBp, vBp))
+        pending = None
+        if deferred:
+            y, pending = self._fe_free_acceleration(st, t, uBp, vBp)
+        else:
+            y = br.solve(br.residual(br.external(t), uBp, vBp))
         if self.is_force:
             lam = self.loads
             aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
@@ -749,6 +803,9 @@ class CondensedSolver(Solver):
         rhs = self.irr_acc[n + 1] - self.c0 * out[:, 3 * nd:3 * nd + ncv].ravel()
         if idx.size:
             ub, vb = br.gather(uBp, rows), br.gather(vBp, rows)
+            if pending is not None:             # the predictors' deferred corrections
+                rail = _rail_of(rows)
+                ub, vb = ub - pending[2, rail], vb - pending[3, rail]
             rhs[idx] += 2.0 * v * (B1 @ vb) + v * v * (B2 @ ub)
         if self.b_alpha or self.b_beta:
             r = self.irr_c[n + 1]
@@ -758,19 +815,33 @@ class CondensedSolver(Solver):
                 gd0[idx] -= B0 @ vb + v * (B1 @ ub)
                 g0[idx] -= B0 @ ub
             rhs -= 2.0 * self.b_alpha * gd0 + self.b_beta ** 2 * g0
-        block = None
+        self._prev_on = rows.on
+        block = rows_h = rows_h_full = None
         if idx.size:
             Bhat = rows.Bhat if rows.Bhat is not None else (
                 self.c0 * B0 + self.c1 * B1 + self.c2 * B2)
             rhs[idx] += Bhat @ br.gather(y, rows)
-            block = br.schur(Bhat, B0, rows)
+            if deferred:
+                from vbi_exudyn.solvers.condensed.kernel import sparse_rows_product
+
+                assert isinstance(br, FEBridgeOperator)
+                rows_h_full, rows_h = br.rows_h(B0, rows)
+                block = sparse_rows_product(Bhat, rows_h)
+            else:
+                block = br.schur(Bhat, B0, rows)
         lam = self._contact_solver(self.c0, rows, block)(rhs)
         z_new = out[:, :3 * nd] + self.apply_H(lam.reshape(nv, ncv))
+        if deferred:
+            new = self._finish_fe_step(n + 1, z_new, uBp, vBp, y, lam, rows, rows_h,
+                                       rows_h_full, pending, ub if idx.size else None,
+                                       vb if idx.size else None)
+            self._pending_steps = 0 if new.bridge_pending is None else self._pending_steps + 1
+            if not self._keep_pending or self._pending_steps >= self.PENDING_STEPS:
+                new = self._fe_resolved(new)
+            return new
         aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
         new = CondensedState(n + 1, z_new[:, :nd], z_new[:, nd:2 * nd], z_new[:, 2 * nd:],
                              uBp + beta * hh * aB, vBp + gamma * h * aB, aB, lam)
-        event = self._prev_on is not None and bool(np.any(rows.on != self._prev_on))
-        self._prev_on = rows.on
         if self.projection == "every_step" or (event and self.projection == "events"):
             g = self._project(new, rows, event)
         else:
@@ -814,6 +885,160 @@ class CondensedSolver(Solver):
         else:
             self._corrections.append((st.step, g_max, gd_max))
         return g_after
+
+    #: Steps whose bridge corrections stay deferred before they are applied (one LU solve
+    #: with three columns): the stored vectors and ``Z p`` grow apart with the count, and
+    #: so does the round-off of their difference (16, the ten-vehicle arch run: the
+    #: bridge displacements within 1e-13 of their peak of the reference step's).
+    PENDING_STEPS = 16
+
+    def _fe_free_acceleration(self, st: CondensedState, t: float, uBp: np.ndarray,
+                              vBp: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        r"""``y = A_B⁻¹ R_B`` of the step on the full FE bridge, with deferred corrections.
+
+        With ``st.bridge_pending = p`` the bridge state is ``x − Z p`` (``Z = A_B⁻¹ E``),
+        so the predictors are ``ũ − Z c_u``, ``ṽ − Z c_v`` (``c_u = p_u + h p_v + (½ − β)
+        h² p_a``, ``c_v = p_v + (1 − γ) h p_a``) and ``R_B = f − α M ṽ − K (ũ + β_R ṽ)``
+        gains ``α M Z c_v + K Z (c_u + β_R c_v)``. From ``A_B Z = E`` with ``A_B = m M +
+        k K``: ``K Z = (E − m M Z) / k``, so the gain is ``E e + M Z d``,
+        ``e = (c_u + β_R c_v) / k``, ``d = α c_v − m e``: one LU solve for ``Z d``.
+
+        Returns
+        -------
+        y : (n_bridge,) array
+            ``A_B⁻¹ R_B`` of the bridge state.
+        pending : (4, n_rail) array or None
+            ``(c_u, c_v, H c_u, H c_v)``: the predictors' corrections (None: none).
+        """
+        br = self.bridge
+        assert isinstance(br, FEBridgeOperator)
+        R = br.residual(br.external(t), uBp, vBp)
+        p = st.bridge_pending
+        if p is None:
+            # a bridge at rest without load (before the train): A_B⁻¹ 0 = 0
+            return (br.solve(R) if R.any() else np.zeros_like(R)), None
+        h, beta, gamma = self.h, self.beta, self.gamma
+        # the same combinations of p and of H p (rows 3-5)
+        c_u = p[0::3] + h * p[1::3] + (0.5 - beta) * h * h * p[2::3]
+        c_v = p[1::3] + (1.0 - gamma) * h * p[2::3]
+        m, k = br.newmark_coefficients
+        e = (c_u[0] + br.beta_r * c_v[0]) / k
+        d = br.alpha * c_v[0] - m * e
+        R = R + br.M @ br.rail_solve(d)
+        R[br.rail_free] += e
+        return br.solve(R), np.array([c_u[0], c_v[0], c_u[1], c_v[1]])
+
+    def _fe_resolved(self, st: CondensedState) -> CondensedState:
+        """``st`` with its deferred bridge corrections applied (one LU solve, three
+        columns); the same object when it has none."""
+        if st.bridge_pending is None:
+            return st
+        br = self.bridge
+        assert isinstance(br, FEBridgeOperator)
+        zp = br.rail_solve(st.bridge_pending[:3])
+        self._pending_steps = 0
+        return dataclasses.replace(st, u_bridge=st.u_bridge - zp[0],
+                                   v_bridge=st.v_bridge - zp[1],
+                                   a_bridge=st.a_bridge - zp[2], bridge_pending=None)
+
+    def _finish_fe_step(self, n: int, z_new: np.ndarray, uBp: np.ndarray, vBp: np.ndarray,
+                        y: np.ndarray, lam: np.ndarray, rows: Rows,
+                        rows_h: np.ndarray | None, rows_h_full: np.ndarray | None,
+                        pending: np.ndarray | None, ub: np.ndarray | None,
+                        vb: np.ndarray | None) -> CondensedState:
+        """The end of an ordinary step (no event) on the full FE bridge: the bridge update
+        ``a_B = y − Z B_0ᵀ λ`` and the re-seat's ``δu_B = −Z B_0ᵀ μ``, ``δu̇_B = −Z B_0ᵀ ν``
+        (:meth:`_project`) kept as deferred corrections (``bridge_pending``).
+
+        The same equations as :meth:`step` and :meth:`_project`: what the re-seat needs of
+        the bridge is its displacement and velocity on the rows' rail DOFs, and there
+        ``Z B_0ᵀ x`` is ``H_r B_0ᵀ x = rows_hᵀ x`` (``rows_h = B_0 H_r``,
+        :meth:`FEBridgeOperator.rows_h`). The new state is ``x − Z p`` with
+        ``x = (ũ + βh² y, ṽ + γh y, y)`` and ``p = (c_u + βh² w_1 + w_2, c_v + γh w_1 +
+        w_3, w_1)``, ``w_1 = B_0ᵀ λ``, ``w_2 = B_0ᵀ μ``, ``w_3 = B_0ᵀ ν`` on the rail DOFs;
+        ``H p`` is updated with ``H w = rows_h_fullᵀ x``.
+
+        Parameters
+        ----------
+        n : int
+            The step reached.
+        z_new : (n_vehicles, 3 n_dof) array
+            Vehicle ``[u; u̇; ü]`` at step n after the contact forces.
+        uBp, vBp, y : (n_bridge,) arrays
+            Bridge predictors (without their deferred corrections) and ``A_B⁻¹ R_B``.
+        lam : (n_contacts,) array
+            Contact forces [N] of the step.
+        rows, rows_h, rows_h_full
+            Rows of step n, ``B_0 H_r`` and ``B_0 H[rail, :]``
+            (:meth:`FEBridgeOperator.rows_h`; None without rows on the bridge).
+        pending : (4, n_rail) array or None
+            The predictors' deferred corrections ``(c_u, c_v, H c_u, H c_v)``
+            (:meth:`_fe_free_acceleration`).
+        ub, vb : arrays or None
+            The predictors on the rows' columns, corrections included.
+
+        Returns
+        -------
+        CondensedState
+        """
+        from vbi_exudyn.solvers.condensed.kernel import sparse_rows_product
+
+        br, veh = self.bridge, self.veh
+        assert isinstance(br, FEBridgeOperator)
+        nv, nd, ncv = veh.n_vehicles, veh.n_dof, veh.n_rows
+        h, beta, gamma = self.h, self.beta, self.gamma
+        bh2, gh = beta * h * h, gamma * h
+        uV, vV, aV = z_new[:, :nd], z_new[:, nd:2 * nd], z_new[:, 2 * nd:]
+        idx = rows.idx
+        B0 = rows.B[0]
+        n_rail = br.rail_free.size
+        p = np.zeros((6, n_rail))
+        if pending is not None:
+            p[[0, 1, 3, 4]] = pending
+        rail = _rail_of(rows)
+        if idx.size:
+            assert (rows_h is not None and rows_h_full is not None and ub is not None
+                    and vb is not None)
+            w1 = B0.T @ lam[idx]
+            hw1 = rows_h_full.T @ lam[idx]
+            ab = br.gather(y, rows) - rows_h.T @ lam[idx]
+            ub = ub + bh2 * ab
+            vb = vb + gh * ab
+            p[0, rail] += bh2 * w1
+            p[1, rail] += gh * w1
+            p[2, rail] = w1
+            p[3] += bh2 * hw1
+            p[4] += gh * hw1
+            p[5] = hw1
+        if self.projection == "every_step":
+            solve = self._contact_solver(
+                1.0, rows, None if rows_h is None else sparse_rows_product(B0, rows_h),
+                symmetric=True)
+            g = self.apply_Wt(uV).ravel() - self.irr_rate[n, 0]
+            if idx.size:
+                g[idx] -= B0 @ ub
+            mu = solve(-g)
+            uV = uV + self.apply_P(mu.reshape(nv, ncv))
+            if idx.size:
+                assert rows_h is not None and rows_h_full is not None
+                p[0, rail] += B0.T @ mu[idx]
+                p[3] += rows_h_full.T @ mu[idx]
+                ub = ub - rows_h.T @ mu[idx]
+            g_after, gd = self._rail_residuals(uV, vV, ub, vb, rows, n)
+            nu = solve(-gd)
+            vV = vV + self.apply_P(nu.reshape(nv, ncv))
+            if idx.size:
+                assert rows_h_full is not None
+                p[1, rail] += B0.T @ nu[idx]
+                p[4] += rows_h_full.T @ nu[idx]
+            self._corrections.append((n, float(np.max(np.abs(g))),
+                                      float(np.max(np.abs(gd)))))
+        else:
+            g_after = self._rail_residuals(uV, vV, ub, vb, rows, n)[0]
+        new = CondensedState(n, uV, vV, aV, uBp + bh2 * y, vBp + gh * y, y, lam,
+                             bridge_pending=p if (idx.size or pending is not None) else None)
+        new.drift = float(np.max(np.abs(g_after)))
+        return new
 
     # ------------------------------------------------------- compiled steps
     def _uses_kernel(self) -> bool:
@@ -865,6 +1090,16 @@ class CondensedSolver(Solver):
                               zV[:, 2 * nd:].copy(), zB[0].copy(), zB[1].copy(),
                               zB[2].copy(), lam[end].copy(), float(drift[end]))
 
+    @contextlib.contextmanager
+    def _deferring(self) -> Iterator[None]:
+        """Inside: the full-FE steps may return states with deferred bridge corrections
+        (:attr:`CondensedState.bridge_pending`), which :meth:`run` records."""
+        self._keep_pending, self._pending_steps = True, 0
+        try:
+            yield
+        finally:
+            self._keep_pending = False
+
     # -------------------------------------------------------------------- run
     def run(self, progress: bool = False, n_steps: int | None = None) -> SimulationResult:
         """Integrate the whole problem (or only its first ``n_steps`` steps).
@@ -896,8 +1131,14 @@ class CondensedSolver(Solver):
         drift = np.zeros(n_t)
 
         def record(k: int, st: CondensedState) -> None:
-            q[k], qd[k], qdd[k], bd[k], ba[k] = self.bridge.outputs(
-                st.u_bridge, st.v_bridge, st.a_bridge, self.point_rows)
+            if st.bridge_pending is None:
+                q[k], qd[k], qdd[k], bd[k], ba[k] = self.bridge.outputs(
+                    st.u_bridge, st.v_bridge, st.a_bridge, self.point_rows)
+            else:
+                assert isinstance(self.bridge, FEBridgeOperator)
+                q[k], qd[k], qdd[k], bd[k], ba[k] = self.bridge.pending_outputs(
+                    st.u_bridge, st.v_bridge, st.a_bridge, st.bridge_pending,
+                    self.point_rows)
             uv[k], av[k] = st.u_vehicle, st.a_vehicle
             if not self.is_force:
                 lam[k] = st.forces
@@ -922,7 +1163,7 @@ class CondensedSolver(Solver):
         self._corrections = []
         invalid: list[str] = []
         bar = progress_bar(progress, n_steps, self.solver_name)
-        with self._timer("integration"), single_threaded_blas():
+        with self._timer("integration"), single_threaded_blas(), self._deferring():
             st = self.initial_state()
             record(0, st)
             reason = diverged(0)
