@@ -16,12 +16,16 @@ Printed:
   simulated second (targets on the 2-core development machine: condensed <= 0.3, Exudyn
   <= 2 wall-s per simulated s), and the differences between the two solvers;
 - the condensed solver with every step through its reference numpy step
-  (``[solver.condensed] compiled = false``) and the speed-up of the compiled loop;
+  (``[solver.condensed] compiled = false``), the speed-up of the compiled loop and the
+  largest difference of the results (fields ``COMPARED``, relative to each field's peak);
 - ``--previous DIR``: the same solves run by the code checked out in DIR (an earlier
-  commit, e.g. ``git worktree add /tmp/prev <commit>``) in a subprocess, and the
-  speed-up over it;
+  commit, e.g. ``git worktree add /tmp/prev <commit>``) in a subprocess, the speed-up
+  over it and the largest difference of the results from its;
 - ``--fe``: the condensed solver on the full FE bridge (``bridge_model = "fe"``), ms per
-  step (target <= 10), optionally for the first ``--fe-steps`` steps only;
+  step (target <= 10), optionally for the first ``--fe-steps`` steps only; with
+  ``--fe-reference`` also through the reference step (``compiled = false``: the bridge
+  vectors formed in every step), its speed-up and the largest difference of the
+  results;
 - ``--opensees``: OpenSees on the same FE mesh under the same moving axle forces
   (:mod:`bridge_fem.validation.opensees_transient`), against our full-FE and modal
   condensed paths on the same moving-force problem: ms per step, the ratios, and how far
@@ -32,7 +36,7 @@ Printed:
   rows on the bridge (the work of a step grows with it and with the modes).
 
     python scenarios/benchmarks/main_job.py [--no-exudyn] [--previous DIR] [--fe]
-        [--fe-steps N] [--opensees] [--opensees-steps N] [--scaling]
+        [--fe-steps N] [--fe-reference] [--opensees] [--opensees-steps N] [--scaling]
         [--cutoff HZ] [--vehicles N] [--dt S]
 """
 from __future__ import annotations
@@ -43,6 +47,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -59,16 +64,25 @@ import json, sys, time
 from pathlib import Path
 import vbi_exudyn as vbi
 assert Path(vbi.__file__).resolve().is_relative_to(Path.cwd().resolve()), vbi.__file__
+import numpy as np
 scenario = vbi.override_scenario(vbi.load_scenario(Path(sys.argv[1])), json.loads(sys.argv[2]))
 problem = vbi.build_problem(scenario)
-out = {}
-for name in sys.argv[3:]:
+out, arrays = {}, {}
+fields = json.loads(sys.argv[4])
+for name in sys.argv[5:]:
     t0 = time.perf_counter()
     result = vbi.solve(problem, name, options=scenario.solver_options(name))
     out[name] = {"wall": time.perf_counter() - t0,
                  "integration": result.diagnostics.wall_time.get("integration")}
+    arrays.update({f"{name}.{f}": getattr(result, f) for f in fields})
+np.savez(sys.argv[3], **arrays)
 print(json.dumps(out))
 """
+
+#: Result fields compared between runs (whole histories, largest difference of the peak).
+COMPARED = ("modal_displacement", "bridge_displacement", "bridge_acceleration",
+            "vehicle_displacement", "vehicle_acceleration", "wheel_normal_force",
+            "wheelset_lateral_force")
 
 
 def _line(label: str, value: str) -> None:
@@ -99,14 +113,37 @@ def _solve(problem, name: str, options):
     return result, time.perf_counter() - t0
 
 
-def _previous(directory: Path, changes: dict, solvers: list[str]) -> dict:
-    """The solves of ``solvers`` timed with the code in ``directory`` (subprocess)."""
+def _previous(directory: Path, changes: dict, solvers: list[str]
+              ) -> tuple[dict, dict[str, np.ndarray]]:
+    """The solves of ``solvers`` timed with the code in ``directory`` (subprocess), and
+    their :data:`COMPARED` fields (``"<solver>.<field>"``)."""
     env = dict(os.environ, PYTHONPATH=str(directory))
-    # run in that folder: ``python -c`` puts the working directory first on sys.path
-    done = subprocess.run([sys.executable, "-c", _PREVIOUS, str(SCENARIO),
-                           json.dumps(changes), *solvers], env=env, check=True,
-                          capture_output=True, text=True, cwd=directory)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    with tempfile.TemporaryDirectory() as folder:
+        arrays = Path(folder) / "previous.npz"
+        # run in that folder: ``python -c`` puts the working directory first on sys.path
+        done = subprocess.run([sys.executable, "-c", _PREVIOUS, str(SCENARIO),
+                               json.dumps(changes), str(arrays), json.dumps(COMPARED),
+                               *solvers], env=env, check=True, capture_output=True,
+                              text=True, cwd=directory)
+        with np.load(arrays) as data:
+            fields = {key: data[key] for key in data.files}
+    return json.loads(done.stdout.strip().splitlines()[-1]), fields
+
+
+def _largest_difference(result: vbi.SimulationResult, reference: dict[str, np.ndarray]
+                        ) -> str:
+    """The field of :data:`COMPARED` farthest from ``reference`` and its largest
+    difference, relative to the reference field's peak."""
+    worst, where = 0.0, COMPARED[0]
+    for field in COMPARED:
+        ref = reference[field]
+        got = getattr(result, field)
+        if got.shape != ref.shape:
+            return f"{field}: shape {got.shape} against {ref.shape}"
+        difference = float(np.abs(got - ref).max()) / max(float(np.abs(ref).max()), 1e-300)
+        if difference >= worst:
+            worst, where = difference, field
+    return f"{worst:8.1e} of the peak ({where})"
 
 
 def _rows_on_bridge(problem) -> tuple[float, float]:
@@ -173,6 +210,8 @@ def main() -> None:
     parser.add_argument("--previous", type=Path, default=None,
                         help="a checkout of earlier code: its solves are timed too")
     parser.add_argument("--fe", action="store_true", help="also the full-FE condensed path")
+    parser.add_argument("--fe-reference", action="store_true",
+                        help="with --fe: also the full-FE reference step")
     parser.add_argument("--fe-steps", type=int, default=None,
                         help="time only the first N steps of the full-FE path")
     parser.add_argument("--opensees", action="store_true",
@@ -221,6 +260,8 @@ def main() -> None:
     _line("time integration / simulated time",
           f"{integration / (problem.n_steps * problem.dt):8.3f}")
     _line("speed-up of the compiled loop", f"{integration / walls['condensed'][1]:8.2f}")
+    _line("compiled against reference, largest diff.", _largest_difference(
+        results["condensed"], {f: getattr(result, f) for f in COMPARED}))
     if "exudyn" in results:
         condensed, exudyn = results["condensed"], results["exudyn"]
         print("--- exudyn against condensed")
@@ -237,9 +278,11 @@ def main() -> None:
         print("(NRMSE: RMS difference / range of the Exudyn history, as in the "
               "cross-validation tests)")
     if args.previous is not None:
-        before = _previous(args.previous, changes, solvers)
+        before, fields = _previous(args.previous, changes, solvers)
         print(f"--- previous code ({args.previous})")
         for name in solvers:
+            _line(f"{name}: largest difference from it", _largest_difference(
+                results[name], {f: fields[f"{name}.{f}"] for f in COMPARED}))
             wall, integration = before[name]["wall"], before[name]["integration"]
             _line(f"{name}: solve() then / now", f"{wall:8.2f} s / {walls[name][0]:.2f} s"
                                                  f"   speed-up {wall / walls[name][0]:.2f}")
@@ -261,6 +304,17 @@ def main() -> None:
               f"{1e3 * result.diagnostics.wall_time['integration'] / steps:8.2f} ms"
               "   (target <= 10)")
         _line("run() in all", f"{wall:8.2f} s")
+        if args.fe_reference:
+            fast = result
+            reference = vbi.METHODS["condensed"](
+                problem, dataclasses.replace(options, compiled=False))
+            result = reference.run(n_steps=args.fe_steps)
+            integration = result.diagnostics.wall_time["integration"]
+            _line("reference step (compiled = false), per step",
+                  f"{1e3 * integration / steps:8.2f} ms   speed-up "
+                  f"{integration / fast.diagnostics.wall_time['integration']:.2f}")
+            _line("fast against reference, largest diff.", _largest_difference(
+                fast, {f: getattr(result, f) for f in COMPARED}))
     if args.opensees:
         _opensees(args.opensees_steps)
     if args.scaling:
