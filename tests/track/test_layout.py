@@ -60,10 +60,24 @@ def test_layout_rows_are_the_windowed_modal_rail_rows(beam, modes, transition, t
     np.testing.assert_allclose(irr[8:, 2], at.alignment[2])
 
 
-@pytest.mark.parametrize("t", [0.1, 0.55])
-def test_exudyn_contact_state_groups_the_layout_rows_per_wheelset(beam, modes, t):
+# steps 255 / 256: the last of a block of rows and the first of the next
+# (ExudynModel._step_rows); 0.1234567: not an output time (rows evaluated on their own);
+# block_bytes: blocks of 2 steps
+@pytest.mark.parametrize("t, block_bytes", [(0.1, None), (0.255, None), (0.256, None),
+                                            (0.55, None), (0.1234567, None), (0.255, 1),
+                                            (0.55, 2)])
+def test_exudyn_contact_state_groups_the_layout_rows_per_wheelset(beam, modes, t,
+                                                                  block_bytes, monkeypatch):
     problem = _problem(beam, modes, 3.0)
-    state = ExudynSolver(problem).build().contact_state(t)
+    model = ExudynSolver(problem).build()
+    if block_bytes is not None:
+        from vbi_exudyn.solvers.exudyn import model as exudyn_model
+
+        layout = problem.contact_layout()
+        monkeypatch.setattr(exudyn_model, "_ROW_BLOCK_BYTES",
+                            block_bytes * 8 * layout.n_rows * modes.n_modes)
+    model.contact_state(t - 0.01)          # a block before t's, when t is an output time
+    state = model.contact_state(t)
     x = problem.contact_x(t).ravel()
     left, right = problem.rail_rows(x)
     expected = np.stack([left.vertical, right.vertical, 0.5 * (left.lateral + right.lateral)],

@@ -53,8 +53,10 @@ ITEM_NAMES = {
 
 #: Node coordinate of NodeRigidBodyRxyz (x, y, z, rx, ry, rz) for each vehicle DOF name.
 _NODE_COORD = {"y": 1, "z": 2, "roll": 3, "pitch": 4, "yaw": 5}
-#: Output steps whose contact rows :meth:`ExudynModel._step_rows` evaluates together.
+#: Output steps whose contact rows :meth:`ExudynModel._step_rows` evaluates together (at
+#: most; fewer where a block's rows would exceed :data:`_ROW_BLOCK_BYTES`).
 _ROW_BLOCK = 256
+_ROW_BLOCK_BYTES = 32 * 2 ** 20
 #: Sign turning an Exudyn Lagrange multiplier of a contact into the force of the rail on
 #: the wheel (solver docstring; checked by the tests against the 71.12 kN load).
 REACTION_SIGN = -1.0
@@ -552,7 +554,7 @@ class ExudynModel:
 
     def _step_rows(self, step: int) -> np.ndarray:
         """Rail rows of every contact at output step ``step``, (n_vehicles, n_axles, k,
-        n_modes) [1/√kg], zero off the bridge: evaluated for blocks of
+        n_modes) [1/√kg], zero off the bridge: evaluated for blocks of up to
         :data:`_ROW_BLOCK` steps in one :meth:`ContactLayout.rows_on_bridge` call (the same
         rows as :meth:`ContactLayout.rail_rows` per step) and kept until the run
         leaves the block."""
@@ -560,8 +562,9 @@ class ExudynModel:
                 0 <= step - self._row_block[0] < self._row_block[1].shape[0]):
             lay = self.layout
             x_all, _ = self._step_tables()
-            first = step - step % _ROW_BLOCK
-            X = x_all[first:first + _ROW_BLOCK]
+            size = max(1, min(_ROW_BLOCK, _ROW_BLOCK_BYTES // (8 * lay.n_rows * self.n_modes)))
+            first = step - step % size
+            X = x_all[first:first + size]
             nt, nv = X.shape[0], X.shape[1]
             t_idx, r_idx, B = lay.rows_on_bridge(X.reshape(nt, -1), n_derivatives=1)
             flat_rows = np.zeros((nt, lay.n_rows, self.n_modes))
