@@ -782,17 +782,22 @@ class CondensedSolver(Solver):
         vBp = st.v_bridge + (1.0 - gamma) * h * st.a_bridge
         idx = rows.idx
         B0, B1, B2 = rows.B
+        if self.is_force:
+            # moving forces are known: they join the right-hand side of the one bridge
+            # solve, a_B = A_B⁻¹ (R_B − E B_0ᵀ P) (= A_B⁻¹ R_B − Z B_0ᵀ P)
+            lam = self.loads
+            RB = br.residual(br.external(t), uBp, vBp)
+            if idx.size:
+                RB = RB - br.scatter(B0.T @ lam[idx], rows)
+            aB = br.solve(RB) if RB.any() else np.zeros_like(RB)   # at rest: exact
+            return CondensedState(n + 1, st.u_vehicle, st.v_vehicle, st.a_vehicle,
+                                  uBp + beta * hh * aB, vBp + gamma * h * aB, aB,
+                                  np.array(lam, dtype=float))
         pending = None
         if deferred:
             y, pending = self._fe_free_acceleration(st, t, uBp, vBp)
         else:
             y = br.solve(br.residual(br.external(t), uBp, vBp))
-        if self.is_force:
-            lam = self.loads
-            aB = y if idx.size == 0 else y - br.inv_rows_t(B0.T @ lam[idx], rows)
-            return CondensedState(n + 1, st.u_vehicle, st.v_vehicle, st.a_vehicle,
-                                  uBp + beta * hh * aB, vBp + gamma * h * aB, aB,
-                                  np.array(lam, dtype=float))
         nv, nd, ncv = veh.n_vehicles, veh.n_dof, veh.n_rows
         # the vehicle part before the contact forces: G z + G_F F (_vehicle_step_maps)
         z = np.concatenate((st.u_vehicle, st.v_vehicle, st.a_vehicle), axis=1)
