@@ -16,10 +16,10 @@ Skipped only when openseespy is not installed.
 from __future__ import annotations
 
 import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_scripts import load_script
 
 from bridge_fem.modal import RayleighDamping, modal_analysis
 from bridge_fem.sections import BeamSection
@@ -35,12 +35,7 @@ if importlib.util.find_spec("openseespy") is None:
                 allow_module_level=True)
 import_openseespy()
 
-_SCRIPT = Path(__file__).resolve().parents[2] / "scenarios" / "benchmarks" / \
-    "opensees_moving_forces.py"
-_spec = importlib.util.spec_from_file_location("opensees_moving_forces", _SCRIPT)
-assert _spec is not None and _spec.loader is not None
-script = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(script)
+script = load_script("scenarios/benchmarks/opensees_moving_forces.py")
 
 #: largest difference of the two midspan histories, relative to the peak
 TOLERANCE = 1e-10

@@ -1,11 +1,10 @@
 """Static-correction vectors (bridge_fem.ritz): orthogonality, static exactness against the
 FE static solution, damping of the added coordinates, the cache and the scenario key; the
 acceptance run on the arch against the full FE model (slow)."""
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_scripts import load_script
 
 from bridge_fem.errors import FEModelError
 from bridge_fem.modal import (
@@ -262,12 +261,7 @@ def test_moving_forces_on_the_arch_match_the_full_fe_model(tmp_path):
     deflection under every axle at every step against the full FE model (condensed
     solver, bridge_model = 'fe', the same Rayleigh damping): the 25 Hz basis misses more
     than 0.5 % of the peak, the basis with the script's static-correction vectors not."""
-    path = Path(__file__).resolve().parents[2] / "scenarios" / "validation" / \
-        "static_correction.py"
-    spec = importlib.util.spec_from_file_location("static_correction", path)
-    assert spec is not None and spec.loader is not None
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+    script = load_script("scenarios/validation/static_correction.py")
     rows = script.compare([script.ACCEPTANCE_VECTORS], 25.0, tmp_path / "fe.npz")
     plain, corrected = rows[1], rows[2]
     assert corrected["size"] == plain["size"] + script.ACCEPTANCE_VECTORS

@@ -12,22 +12,16 @@ wheel loads of that step (:func:`bridge_fem.member_forces.element_end_forces`,
 member sees in the crossing (the issue's tolerance). The sections lie off the loaded rail
 segments at those steps, so the static reference needs no element-load term.
 """
-import importlib.util
-from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_scripts import load_script
 
 from bridge_fem.statics import solve_static
 from vbi_exudyn.solvers import solve
 
 RTOL = 0.005
-_SCRIPT = Path(__file__).resolve().parents[2] / "scenarios" / "validation" / \
-    "arch_member_forces.py"
-_spec = importlib.util.spec_from_file_location("arch_member_forces", _SCRIPT)
-assert _spec is not None and _spec.loader is not None
-script = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(script)
+script = load_script("scenarios/validation/arch_member_forces.py")
 
 
 @pytest.fixture(scope="module")

@@ -3,11 +3,11 @@ and one-line errors for bad files."""
 from __future__ import annotations
 
 import fnmatch
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_scripts import load_script
 
 from vbi_exudyn.errors import InputError
 from vbi_exudyn.vehicles.dofs import GRAVITY
@@ -75,11 +75,7 @@ def test_hslm_file_equals_hslm_a_exactly(k: int) -> None:
 
 
 def test_hslm_files_are_up_to_date_with_the_generating_script() -> None:
-    script = REPO / "scenarios" / "validation" / "make_hslm_train_files.py"
-    spec = importlib.util.spec_from_file_location("make_hslm_train_files", script)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = load_script("scenarios/validation/make_hslm_train_files.py")
     assert module.main(["--check"]) == 0
 
 

@@ -1,0 +1,21 @@
+"""Import a script of the repository's ``scenarios/`` folder as a module in a test (the
+validation and benchmark scripts are files, not packages)."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from types import ModuleType
+
+#: The repository root.
+REPO = Path(__file__).resolve().parents[1]
+
+
+def load_script(relative: str) -> ModuleType:
+    """The script at ``REPO / relative`` (e.g. ``"scenarios/validation/x.py"``), executed
+    as a module named after its file."""
+    path = REPO / relative
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    assert spec is not None and spec.loader is not None, path
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
