@@ -43,15 +43,13 @@ import argparse
 import dataclasses
 import os
 import time
-from pathlib import Path
 
 import numpy as np
+from main_job_scenario import add_override_arguments, load_main_job
 
 import vbi_exudyn as vbi
 from vbi_exudyn.solvers.exudyn import build_exudyn_model
 from vbi_exudyn.solvers.exudyn.model import ContactState
-
-SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
 
 
 def _floor(problem, options, simulated: float) -> None:
@@ -113,11 +111,7 @@ def _pattern(problem, options, start: int, n_steps: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cutoff", type=float, default=None,
-                        help="mode cutoff [Hz] (default: the scenario's)")
-    parser.add_argument("--vehicles", type=int, default=None,
-                        help="number of vehicles (default: the scenario's)")
-    parser.add_argument("--dt", type=float, default=None, help="time step [s]")
+    add_override_arguments(parser)
     parser.add_argument("--timers", action="store_true", help="Exudyn timers")
     parser.add_argument("--no-compare", action="store_true",
                         help="skip the run with jacobian_reuse switched")
@@ -129,14 +123,7 @@ def main() -> None:
     parser.add_argument("--pattern-steps", type=int, default=50)
     args = parser.parse_args()
 
-    scenario = vbi.load_scenario(SCENARIO)
-    changes = {key: value for key, value in (("bridge.modes_cutoff_hz", args.cutoff),
-                                             ("train.n_vehicles", args.vehicles),
-                                             ("run.dt", args.dt))
-               if value is not None}
-    scenario = vbi.override_scenario(scenario, changes)
-    print(f"scenario {SCENARIO.name}" + (f", overrides {changes}" if changes else "")
-          + f"; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    scenario, _ = load_main_job(args)
     t0 = time.perf_counter()
     problem = vbi.build_problem(scenario)
     setup = time.perf_counter() - t0

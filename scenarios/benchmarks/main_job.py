@@ -52,11 +52,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from main_job_scenario import SCENARIO, add_override_arguments, load_main_job
 
 import vbi_exudyn as vbi
 from vbi_exudyn.results.compare import nrmse
-
-SCENARIO = Path(__file__).resolve().parents[1] / "paper_fig3_ten.toml"
 
 #: The solve timed in a subprocess with the code of ``--previous DIR`` (prints JSON).
 _PREVIOUS = """
@@ -202,10 +201,7 @@ def _opensees(n_steps: int | None) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--cutoff", type=float, default=None,
-                        help="mode cutoff [Hz] (default: the scenario's)")
-    parser.add_argument("--vehicles", type=int, default=None)
-    parser.add_argument("--dt", type=float, default=None)
+    add_override_arguments(parser)
     parser.add_argument("--no-exudyn", action="store_true", help="condensed solver only")
     parser.add_argument("--previous", type=Path, default=None,
                         help="a checkout of earlier code: its solves are timed too")
@@ -224,15 +220,8 @@ def main() -> None:
         parser.error(f"--previous {args.previous}: no vbi_exudyn package in that folder")
 
     t0 = time.perf_counter()
-    scenario = vbi.load_scenario(SCENARIO)
-    changes = {key: value for key, value in (("bridge.modes_cutoff_hz", args.cutoff),
-                                             ("train.n_vehicles", args.vehicles),
-                                             ("run.dt", args.dt))
-               if value is not None}
-    scenario = vbi.override_scenario(scenario, changes)
+    scenario, changes = load_main_job(args)
     t_load = time.perf_counter() - t0
-    print(f"scenario {SCENARIO.name}" + (f", overrides {changes}" if changes else "")
-          + f"; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     t0 = time.perf_counter()
     problem = vbi.build_problem(scenario)
     t_build = time.perf_counter() - t0
