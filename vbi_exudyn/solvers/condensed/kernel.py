@@ -186,6 +186,22 @@ def _uncoupled(SVb_inv: np.ndarray, rhs: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def _reseat(SVb_inv: np.ndarray, L: np.ndarray, first: int, last: int,
+            residual: np.ndarray, P: np.ndarray, idx: np.ndarray, B0: np.ndarray,
+            d: np.ndarray, z: np.ndarray, zB: np.ndarray) -> None:
+    """One half of the re-seat (positions or velocities), in place: the multipliers of
+    ``−residual`` (``S_V⁻¹`` per uncoupled vehicle, the Cholesky factor L on the coupled
+    range first:last), applied to the vehicle coordinates z through P and to the modal
+    coordinates zB through ``−d B_0ᵀ``."""
+    nv, ncv = SVb_inv.shape[0], SVb_inv.shape[1]
+    m = _uncoupled(SVb_inv, -residual)
+    if idx.size:
+        m[first:last] = _cholesky_solve(L, -residual[first:last])
+        zB -= d * (B0.T @ m[idx])
+    z += _per_vehicle(P, m.reshape(nv, ncv))
+
+
+@njit(cache=True)
 def _residuals(Wt: np.ndarray, u: np.ndarray, v: np.ndarray, uB: np.ndarray,
                vB: np.ndarray, r_rate: np.ndarray, idx: np.ndarray, B0: np.ndarray,
                B1: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -293,20 +309,10 @@ def run_steps(first_step: int, last_step: int, block_start: int,
                 Sp, first, last = _coupled_matrix(SV, idx, (B0 * d) @ B0.T, ncv)
                 L = np.linalg.cholesky(Sp)
                 factorisations += 1
-            mu = _uncoupled(SVb_inv, -g)
-            if idx.size:
-                mu[first:last] = _cholesky_solve(L, -g[first:last])
-            u += _per_vehicle(P, mu.reshape(nv, ncv))
-            if idx.size:
-                uB -= d * (B0.T @ mu[idx])
+            _reseat(SVb_inv, L, first, last, g, P, idx, B0, d, u, uB)     # positions
             g_after, gd = _residuals(Wt, u, v, uB, vB, irr_rate[n + 1], idx, B0, B1,
                                      speed)
-            nu = _uncoupled(SVb_inv, -gd)
-            if idx.size:
-                nu[first:last] = _cholesky_solve(L, -gd[first:last])
-            v += _per_vehicle(P, nu.reshape(nv, ncv))
-            if idx.size:
-                vB -= d * (B0.T @ nu[idx])
+            _reseat(SVb_inv, L, first, last, gd, P, idx, B0, d, v, vB)    # velocities
             corrections[n + 1, 0] = np.max(np.abs(g))
             corrections[n + 1, 1] = np.max(np.abs(gd))
         else:
