@@ -30,26 +30,43 @@ Two diagnostics of where the floor of this model lies (the same problem and opti
   the counts), and the largest magnitude of an entry that is non-zero in some of these
   steps and exactly zero in others (round-off of the rigid bodies' numerical Jacobians).
   It reads the dense Jacobian in every sampled step: slow, not a timing run.
+* ``--pinned-pattern``: the main job with the re-analysis removed, to measure what it
+  costs. Every rigid-body vehicle gets one extra ``ObjectGenericODE2`` over its seven
+  nodes whose stiffness matrix has an entry of ``PIN_STIFFNESS`` (1e-30 N/m or N m/rad,
+  physically nothing) in every position of each body's 6 × 6 block and of the 6 × 6
+  blocks of the body pairs a spring joins: every entry a rigid body or a spring can give
+  is then structurally non-zero, and the pattern stays the same from step to step. Prints
+  its time, the pattern count of ``--pattern`` over the same window (the sampling time
+  taken out) and its largest differences from the main job's results.
 
     python scenarios/benchmarks/exudyn_ten_vehicles.py [--cutoff 25] [--vehicles 10]
                                                        [--dt 0.001] [--timers]
                                                        [--no-compare] [--floor]
                                                        [--pattern] [--pattern-start K]
                                                        [--pattern-steps N]
+                                                       [--pinned-pattern]
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import os
 import time
+from collections.abc import Iterator
 
 import numpy as np
 from main_job_scenario import add_override_arguments, load_main_job
 
 import vbi_exudyn as vbi
 from vbi_exudyn.solvers.exudyn import build_exudyn_model
-from vbi_exudyn.solvers.exudyn.model import ContactState
+from vbi_exudyn.solvers.exudyn.model import VEHICLE_BUILDERS, ContactState
+from vbi_exudyn.vehicles.dofs import BODY_KEYS
+from vbi_exudyn.vehicles.models import RigidBodyVehicle
+from vbi_exudyn.vehicles.springs import spring_dampers
+
+#: Stiffness of the structural entries of ``--pinned-pattern`` [N/m, N m/rad].
+PIN_STIFFNESS = 1e-30
 
 
 def _floor(problem, options, simulated: float) -> None:
@@ -77,36 +94,108 @@ def _floor(problem, options, simulated: float) -> None:
     print(f"  max constraint drift          {result.constraint_drift.max():8.1e} m")
 
 
+class _JacobianSampler:
+    """A pre-step function that reads Exudyn's system Jacobian of steps
+    ``start .. start + n_steps - 1`` (dense) and then calls the model's updater."""
+
+    def __init__(self, sim, start: int, n_steps: int) -> None:
+        self.updater, self.dt = sim.updater, float(sim.model.dt)
+        self.start, self.n_steps = start, n_steps
+        self.jacobians: dict[int, np.ndarray] = {}
+        self.seconds = 0.0          # spent reading the Jacobians
+        sim.mbs.SetPreStepUserFunction(self)
+
+    def __call__(self, mbs, t: float) -> bool:
+        k = int(round(t / self.dt))
+        if self.start < k <= self.start + self.n_steps:
+            t0 = time.perf_counter()
+            solver = mbs.sys.get("dynamicSolver")
+            if solver is not None:       # the Jacobian of step k - 1
+                self.jacobians[k - 1] = np.asarray(solver.GetSystemJacobian())
+            self.seconds += time.perf_counter() - t0
+        return self.updater(mbs, t)
+
+    def print_pattern(self) -> None:
+        """Print the changes of the non-zero count and the entries that are zero in
+        some of the sampled steps."""
+        steps = sorted(self.jacobians)
+        counts = np.array([np.count_nonzero(self.jacobians[k]) for k in steps])
+        nonzero = np.array([self.jacobians[k] != 0.0 for k in steps])
+        flipping = nonzero.any(axis=0) & ~nonzero.all(axis=0)
+        largest = max((float(np.abs(self.jacobians[k][flipping]).max(initial=0.0))
+                       for k in steps), default=0.0)
+        print(f"  Jacobian size {self.jacobians[steps[0]].shape[0]}, steps "
+              f"{steps[0]}..{steps[-1]}")
+        print(f"  non-zeros per step            {counts.min()} .. {counts.max()}")
+        print(f"  steps whose count changed     {int(np.count_nonzero(np.diff(counts)))} "
+              f"of {counts.size - 1}")
+        print(f"  entries zero in some steps    {int(flipping.sum())}   "
+              f"(largest magnitude {largest:.1e})")
+
+
 def _pattern(problem, options, start: int, n_steps: int) -> None:
     """Changes of the Jacobian's non-zero count over a window of steps (module
     docstring)."""
     sim = build_exudyn_model(problem, options)
-    updater = sim.updater
-    jacobians: dict[int, np.ndarray] = {}
-
-    def pre_step(mbs, t: float) -> bool:
-        k = int(round(t / problem.dt))
-        if start < k <= start + n_steps:
-            solver = mbs.sys.get("dynamicSolver")
-            if solver is not None:       # the Jacobian of step k - 1
-                jacobians[k - 1] = np.asarray(solver.GetSystemJacobian())
-        return updater(mbs, t)
-
-    sim.mbs.SetPreStepUserFunction(pre_step)
+    sampler = _JacobianSampler(sim, start, n_steps)
     sim.run()
-    steps = sorted(jacobians)
-    counts = np.array([np.count_nonzero(jacobians[k]) for k in steps])
-    nonzero = np.array([jacobians[k] != 0.0 for k in steps])
-    flipping = nonzero.any(axis=0) & ~nonzero.all(axis=0)
-    largest = max((float(np.abs(jacobians[k][flipping]).max()) for k in steps),
-                  default=0.0)
-    print(f"--pattern: steps {steps[0]}..{steps[-1]}, Jacobian size "
-          f"{jacobians[steps[0]].shape[0]}")
-    print(f"  non-zeros per step            {counts.min()} .. {counts.max()}")
-    print(f"  steps whose count changed     {int(np.count_nonzero(np.diff(counts)))} "
-          f"of {counts.size - 1}")
-    print(f"  entries zero in some steps    {int(flipping.sum())}   "
-          f"(largest magnitude {largest:.1e})")
+    print("--pattern:")
+    sampler.print_pattern()
+
+
+@contextlib.contextmanager
+def _pinned_rigid_vehicles() -> Iterator[None]:
+    """Rigid-body vehicles built with the structural entries of ``--pinned-pattern``
+    (module docstring), through the builder registry, while the context lasts."""
+    build = VEHICLE_BUILDERS[RigidBodyVehicle]
+
+    def pinned(model, j: int, vehicle: RigidBodyVehicle) -> None:
+        build(model, j, vehicle)
+        ei, exu, mbs = model.ei, model.exu, model.mbs
+        body = {key: i for i, key in enumerate(BODY_KEYS)}
+        pairs = {(i, i) for i in body.values()}
+        for s in spring_dampers(vehicle.parameters):
+            a, b = body[s.body_a], body[s.body_b]
+            pairs |= {(a, b), (b, a)}
+        local = np.arange(6)
+        rows = np.concatenate([np.repeat(6 * a + local, 6) for a, _ in sorted(pairs)])
+        cols = np.concatenate([np.tile(6 * b + local, 6) for _, b in sorted(pairs)])
+        n = 6 * len(BODY_KEYS)
+        stiffness = exu.MatrixContainer()
+        stiffness.SetWithSparseMatrix(
+            np.column_stack([rows, cols, np.full(rows.size, PIN_STIFFNESS)]).astype(float),
+            numberOfRows=n, numberOfColumns=n, useDenseMatrix=False)
+        nodes = [mbs.GetNodeNumber(f"vehicle{j + 1}_{key}") for key in BODY_KEYS]
+        mbs.AddObject(ei.ObjectGenericODE2(
+            nodeNumbers=nodes, stiffnessMatrix=stiffness, forceVector=np.zeros(n),
+            name=f"vehicle{j + 1}_pattern", visualization=ei.VObjectGenericODE2(show=False)))
+
+    VEHICLE_BUILDERS[RigidBodyVehicle] = pinned
+    try:
+        yield
+    finally:
+        VEHICLE_BUILDERS[RigidBodyVehicle] = build
+
+
+def _pinned_pattern(problem, options, simulated: float, start: int, n_steps: int,
+                    reference) -> None:
+    """The main job with the pattern held fixed (module docstring)."""
+    with _pinned_rigid_vehicles():
+        sim = build_exudyn_model(problem, options)
+    sampler = _JacobianSampler(sim, start, n_steps)
+    result = sim.run()
+    integration = result.diagnostics.wall_time["integration"] - sampler.seconds
+    print(f"--pinned-pattern: every rigid-body entry structurally non-zero (load average "
+          f"{os.getloadavg()[0]:.2f})")
+    print(f"  wall time, integration        {integration:8.2f} s   "
+          f"({1e3 * integration / problem.n_steps:.3f} ms/step; the Jacobian sampling "
+          f"taken out)")
+    print(f"  ratio integration / simulated {integration / simulated:8.2f}")
+    sampler.print_pattern()
+    w, w0 = (r.bridge_point("midspan_uz")[0] for r in (result, reference))
+    print(f"  max |difference| wheel force  "
+          f"{abs(result.wheel_normal_force - reference.wheel_normal_force).max():8.2e} N")
+    print(f"  max |difference| midspan      {abs(w - w0).max():8.2e} m")
 
 
 def main() -> None:
@@ -121,6 +210,8 @@ def main() -> None:
                         help="count the changes of the Jacobian's non-zero pattern")
     parser.add_argument("--pattern-start", type=int, default=2500)
     parser.add_argument("--pattern-steps", type=int, default=50)
+    parser.add_argument("--pinned-pattern", action="store_true",
+                        help="also the main job with the Jacobian's pattern held fixed")
     args = parser.parse_args()
 
     scenario, _ = load_main_job(args)
@@ -160,6 +251,9 @@ def main() -> None:
         _floor(problem, options, simulated)
     if args.pattern:
         _pattern(problem, options, args.pattern_start, args.pattern_steps)
+    if args.pinned_pattern:
+        _pinned_pattern(problem, options, simulated, args.pattern_start, args.pattern_steps,
+                        result)
     if args.no_compare:
         return
     other = dataclasses.replace(options, jacobian_reuse=not options.jacobian_reuse)
