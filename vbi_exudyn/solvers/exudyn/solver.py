@@ -142,7 +142,9 @@ multipliers; (3) the analysed sparsity pattern is
 reused by the sparse LU — but Exudyn re-analyses it whenever the Jacobian's non-zero
 count changes, which it does in almost every step here: round-off entries (~1e-17 to
 1e-13) of the rigid bodies' numerical Jacobians are exactly zero in some steps and not
-in others (``exudyn_ten_vehicles.py --pattern``; not reachable from the model); (4) the
+in others (``exudyn_ten_vehicles.py --pattern``). Holding the pattern fixed with tiny
+structural entries (``--pinned-pattern``) saves about a quarter of the factorisation, but
+the extra objects' Jacobians cost more than that, so the model does not add them; (4) the
 pre-step work is vectorised (the rail rows of the contacts on the bridge for blocks of
 256 steps in one call, only changed parameters sent; the contact positions and
 irregularity of every output time evaluated once for the run; numpy on one BLAS thread
