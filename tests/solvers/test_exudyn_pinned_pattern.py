@@ -17,8 +17,8 @@ script = load_script("scenarios/benchmarks/exudyn_ten_vehicles.py")
 #: sampled steps: wheels on the 25 m beam (run-in 2 m, 25 m/s, dt 2 ms)
 START, STEPS = 400, 30
 #: largest result difference, relative to the history's peak (forces: to the static wheel
-#: load): Exudyn's Newton tolerance
-#: (relative 1e-8) bounds what the 1e-30 N/m entries may change
+#: load); Exudyn's Newton tolerance (relative 1e-8) bounds what the 1e-30 N/m entries
+#: may change
 RTOL = 1e-7
 
 
